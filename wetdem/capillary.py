@@ -1,0 +1,1 @@
+"""Capillary bridge laws (filled in by the capillary-laws work)."""
