@@ -2,5 +2,7 @@
 #include "exports.hpp"
 
 namespace wetdem::bindings {
-void export_capillary(pybind11::module_& m) { (void)m; }
+void export_capillary(pybind11::module_& m) {
+  (void)m;
+}
 }  // namespace wetdem::bindings

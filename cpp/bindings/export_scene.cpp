@@ -1,5 +1,244 @@
+// pybind11 bindings of wetdem::Scene. Arrays of the state are exported as read-only,
+// zero-copy views whose lifetime is tied to the Python Scene object.
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include <cstring>
+#include <stdexcept>
+
 #include "exports.hpp"
+#include "wetdem/scene.hpp"
+
+namespace py = pybind11;
+using wetdem::Index;
+using wetdem::Mat3;
+using wetdem::Scene;
+using wetdem::Vec3;
 
 namespace wetdem::bindings {
-void export_scene(pybind11::module_& m) { (void)m; }
+namespace {
+
+py::array view(Scene& s, py::handle owner, std::vector<double>& v, Index cols) {
+  std::vector<py::ssize_t> shape, strides;
+  const Index rows = s.p.n;
+  if (cols == 1) {
+    shape = {rows};
+    strides = {static_cast<py::ssize_t>(sizeof(double))};
+  } else {
+    shape = {rows, cols};
+    strides = {static_cast<py::ssize_t>(cols * sizeof(double)),
+               static_cast<py::ssize_t>(sizeof(double))};
+  }
+  py::array a(py::dtype::of<double>(), shape, strides, v.data(), owner);
+  py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+  return a;
+}
+
+void copy_in(std::vector<double>& dst, const py::array_t<double, py::array::c_style>& src,
+             size_t count, const char* name) {
+  if (static_cast<size_t>(src.size()) != count)
+    throw std::invalid_argument(std::string(name) + ": wrong number of values");
+  std::memcpy(dst.data(), src.data(), count * sizeof(double));
+}
+
+py::dict interactions(const Scene& s) {
+  const Index np = s.pairs.size();
+  py::array_t<std::int32_t> a(np), b(np);
+  py::array_t<std::int8_t> shift({np, Index(3)});
+  py::array_t<double> fn(np), force({np, Index(3)}), shear({np, Index(3)}), branch({np, Index(3)}),
+      normal({np, Index(3)}), gap(np);
+  py::array_t<bool> contact(np);
+  auto A = a.mutable_unchecked<1>();
+  auto B = b.mutable_unchecked<1>();
+  auto S = shift.mutable_unchecked<2>();
+  auto FN = fn.mutable_unchecked<1>();
+  auto F = force.mutable_unchecked<2>();
+  auto T = shear.mutable_unchecked<2>();
+  auto L = branch.mutable_unchecked<2>();
+  auto N = normal.mutable_unchecked<2>();
+  auto G = gap.mutable_unchecked<1>();
+  auto C = contact.mutable_unchecked<1>();
+  for (Index k = 0; k < np; ++k) {
+    const Index i = s.pairs.a[k], j = s.pairs.b[k];
+    A(k) = s.pairs.a[k];
+    B(k) = s.pairs.b[k];
+    Vec3 d = wetdem::load3(s.p.pos.data(), j) - wetdem::load3(s.p.pos.data(), i);
+    Vec3 sh(s.pairs.shift[3 * k], s.pairs.shift[3 * k + 1], s.pairs.shift[3 * k + 2]);
+    if (s.periodic) d += s.cell.h * sh;
+    const double dist = d.norm();
+    for (int c = 0; c < 3; ++c) {
+      S(k, c) = s.pairs.shift[3 * k + c];
+      F(k, c) = s.pairs.force[3 * k + c];
+      T(k, c) = s.pairs.shear[3 * k + c];
+      L(k, c) = d[c];
+      N(k, c) = dist > 0 ? d[c] / dist : 0.0;
+    }
+    FN(k) = s.pairs.fn[k];
+    G(k) = dist - s.p.radius[i] - s.p.radius[j];
+    C(k) = (s.pairs.flags[k] & wetdem::kInContact) != 0;
+  }
+  py::dict out;
+  out["i"] = a;
+  out["j"] = b;
+  out["image"] = shift;
+  out["normal_force"] = fn;
+  out["force"] = force;
+  out["tangential_force"] = shear;
+  out["branch"] = branch;
+  out["normal"] = normal;
+  out["gap"] = gap;
+  out["in_contact"] = contact;
+  return out;
+}
+
+py::dict energies(const Scene& s) {
+  const auto e = s.energies();
+  py::dict d;
+  d["kinetic_translational"] = e.kinetic_translational;
+  d["kinetic_rotational"] = e.kinetic_rotational;
+  d["elastic_normal"] = e.elastic_normal;
+  d["elastic_tangential"] = e.elastic_tangential;
+  d["friction"] = e.friction;
+  d["viscous"] = e.viscous;
+  d["local_damping"] = e.local_damping;
+  d["boundary_work"] = e.boundary_work;
+  return d;
+}
+
+}  // namespace
+
+void export_scene(py::module_& m) {
+  py::class_<Scene>(m, "Scene")
+      .def(py::init<>())
+      .def("set_particles",
+           [](Scene& s, py::array_t<double, py::array::c_style> pos,
+              py::array_t<double, py::array::c_style> radii, double density) {
+             const Index n = static_cast<Index>(radii.size());
+             s.p.resize(n);
+             copy_in(s.p.pos, pos, static_cast<size_t>(3 * n), "positions");
+             copy_in(s.p.radius, radii, static_cast<size_t>(n), "radii");
+             s.p.set_density(density);
+             s.invalidate();
+           })
+      .def("set_periodic",
+           [](Scene& s, const Mat3& h) {
+             s.periodic = true;
+             s.cell.h = h;
+             s.invalidate();
+           })
+      .def("set_walls",
+           [](Scene& s, const Vec3& lo, const Vec3& hi) {
+             s.periodic = false;
+             s.walls.lo = lo;
+             s.walls.hi = hi;
+             s.invalidate();
+           })
+      .def("set_linear",
+           [](Scene& s, double young, double ratio, double tan_phi, double beta) {
+             s.model = wetdem::ContactModel::kLinear;
+             s.linear = {young, ratio, tan_phi, beta};
+             s.invalidate();
+           })
+      .def("set_hertz_mindlin",
+           [](Scene& s, double e_star, double g_star, double tan_phi, double beta) {
+             s.model = wetdem::ContactModel::kHertzMindlin;
+             s.hertz = {e_star, g_star, tan_phi, beta};
+             s.invalidate();
+           })
+      .def("set_state",
+           [](Scene& s, const std::string& what, py::array_t<double, py::array::c_style> v) {
+             std::vector<double>* dst = nullptr;
+             if (what == "positions") dst = &s.p.pos;
+             if (what == "velocities") dst = &s.p.vel;
+             if (what == "angular_velocities") dst = &s.p.omega;
+             if (!dst) throw std::invalid_argument("unknown state array " + what);
+             copy_in(*dst, v, static_cast<size_t>(3 * s.p.n), what.c_str());
+             s.invalidate();
+           })
+      .def("set_strain_rate",
+           [](Scene& s, int axis, double rate) {
+             auto& a = s.control.axis.at(static_cast<size_t>(axis));
+             a.mode = wetdem::AxisControl::kStrainRate;
+             a.strain_rate = rate;
+           })
+      .def("set_stress_target",
+           [](Scene& s, int axis, double stress, double gain, double max_rate, double scale) {
+             auto& a = s.control.axis.at(static_cast<size_t>(axis));
+             a.mode = wetdem::AxisControl::kStress;
+             a.stress = stress;
+             a.gain = gain;
+             a.max_rate = max_rate;
+             a.stress_scale = scale;
+           })
+      .def("set_velocity_gradient", [](Scene& s, const Mat3& L) { s.cell.L = L; })
+      .def_readwrite("dt", &Scene::dt)
+      .def_readwrite("local_damping", &Scene::local_damping)
+      .def_readwrite("gravity", &Scene::gravity)
+      .def_readwrite("rotations", &Scene::rotations)
+      .def_readwrite("track_energy", &Scene::track_energy)
+      .def_readwrite("check_stability", &Scene::check_stability)
+      .def_readwrite("timing", &Scene::timing)
+      .def_property(
+          "skin", [](const Scene& s) { return s.nparams.skin; },
+          [](Scene& s, double v) { s.nparams.skin = v; })
+      .def_property(
+          "range", [](const Scene& s) { return s.nparams.range; },
+          [](Scene& s, double v) { s.nparams.range = v; })
+      .def_readonly("periodic", &Scene::periodic)
+      .def_readonly("step_count", &Scene::step_count)
+      .def_readonly("time", &Scene::time)
+      .def_readonly("rebuilds", &Scene::rebuilds)
+      .def_readonly("error", &Scene::error)
+      .def_readonly("error_step", &Scene::error_step)
+      .def_property_readonly("n", [](const Scene& s) { return s.p.n; })
+      .def_property_readonly("cell_matrix", [](const Scene& s) { return s.cell.h; })
+      .def_property_readonly("velocity_gradient", [](const Scene& s) { return s.cell.L; })
+      .def_property_readonly("walls_lo", [](const Scene& s) { return s.walls.lo; })
+      .def_property_readonly("walls_hi", [](const Scene& s) { return s.walls.hi; })
+      .def_property_readonly("wall_forces", [](const Scene& s) { return s.walls.force; })
+      .def_property_readonly("timers",
+                             [](const Scene& s) {
+                               return py::make_tuple(s.timers.neighbours, s.timers.forces,
+                                                     s.timers.integration);
+                             })
+      .def_property_readonly("n_pairs", [](const Scene& s) { return s.pairs.size(); })
+      .def_property_readonly("neighbour_stats",
+                             [](const Scene& s) {
+                               py::dict d;
+                               d["bins"] = s.last_stats.bins;
+                               d["candidates_checked"] = s.last_stats.candidates_checked;
+                               d["pairs"] = s.pairs.size();
+                               d["rebuilds"] = s.rebuilds;
+                               return d;
+                             })
+      .def("run", &Scene::run, py::arg("steps"), py::call_guard<py::gil_scoped_release>())
+      .def("rebuild", &Scene::rebuild, py::call_guard<py::gil_scoped_release>())
+      .def("love_stress", &Scene::love_stress, py::arg("part") = 0)
+      .def("boundary_stress", &Scene::boundary_stress)
+      .def("volume", &Scene::volume)
+      .def("critical_timestep", &Scene::critical_timestep)
+      .def("unbalanced_force_ratio", &Scene::unbalanced_force_ratio)
+      .def("resultant_forces",
+           [](const Scene& s) {
+             auto v = s.resultant_forces();
+             py::array_t<double> a({s.p.n, Index(3)});
+             std::memcpy(a.mutable_data(), v.data(), v.size() * sizeof(double));
+             return a;
+           })
+      .def("energies", &energies)
+      .def("interactions", &interactions)
+      .def("view", [](py::object self, const std::string& what) {
+        Scene& s = self.cast<Scene&>();
+        if (what == "positions") return view(s, self, s.p.pos, 3);
+        if (what == "velocities") return view(s, self, s.p.vel, 3);
+        if (what == "angular_velocities") return view(s, self, s.p.omega, 3);
+        if (what == "forces") return view(s, self, s.p.force, 3);
+        if (what == "torques") return view(s, self, s.p.torque, 3);
+        if (what == "radii") return view(s, self, s.p.radius, 1);
+        if (what == "masses") return view(s, self, s.p.mass, 1);
+        throw std::invalid_argument("unknown state array " + what);
+      });
+}
+
 }  // namespace wetdem::bindings

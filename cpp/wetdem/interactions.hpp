@@ -1,0 +1,58 @@
+// Flat tables of interactions. Sphere-sphere pairs are sorted by (a, b) where a is the
+// particle that found the pair (the larger radius, ties broken by index). Each pair writes its
+// own force slot; particles then sum their slots in a fixed order (no atomics, results
+// independent of the thread count).
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "vec.hpp"
+
+namespace wetdem {
+
+enum PairFlag : std::uint8_t { kInContact = 1 };
+
+struct PairTable {
+  // key and geometry
+  std::vector<std::int32_t> a, b;  // (P,)
+  std::vector<std::int8_t> shift;  // (P,3) periodic image of b: x_b + h shift
+  // history, carried over rebuilds by key
+  std::vector<double> shear;        // (P,3) tangential contact force on b [N]
+  std::vector<std::uint8_t> flags;  // (P,)
+  // per-step outputs
+  std::vector<double> fn;      // (P,) normal contact force on b [N], >= 0 repulsive
+  std::vector<double> force;   // (P,3) total force on b exerted by a [N]
+  std::vector<double> couple;  // (P,3) n x shear; torque on a = -arm_a couple, on b = -arm_b couple
+  std::vector<double> arm;     // (P,2) lever arms from each centre to the contact point [m]
+  // per-particle index (CSR): pairs [a_start[i], a_start[i+1]) have a == i;
+  // b_list[b_start[i] .. b_start[i+1]) are the pairs with b == i, in increasing order.
+  std::vector<Index> a_start, b_start;
+  std::vector<std::int32_t> b_list;
+
+  Index size() const { return static_cast<Index>(a.size()); }
+
+  void resize(Index n) {
+    const size_t p = static_cast<size_t>(n);
+    a.resize(p);
+    b.resize(p);
+    shift.assign(3 * p, 0);
+    shear.assign(3 * p, 0.0);
+    flags.assign(p, 0);
+    fn.assign(p, 0.0);
+    force.assign(3 * p, 0.0);
+    couple.assign(3 * p, 0.0);
+    arm.assign(2 * p, 0.0);
+  }
+};
+
+// Sphere-wall candidates, sorted by particle; walls are frictionless (normal force only).
+struct WallTable {
+  std::vector<std::int32_t> particle;  // (W,)
+  std::vector<std::int8_t> wall;       // (W,) 0..5: 2k lower / 2k+1 upper wall of axis k
+  std::vector<double> fn;              // (W,) normal force pushing the sphere away [N]
+  std::vector<Index> start;            // (N+1,) CSR by particle
+
+  Index size() const { return static_cast<Index>(particle.size()); }
+};
+
+}  // namespace wetdem

@@ -1,0 +1,274 @@
+#include "neighbours.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#ifdef WETDEM_HAVE_OPENMP
+#include <omp.h>
+#endif
+
+namespace wetdem {
+namespace {
+
+struct Found {
+  std::int32_t b;
+  std::int8_t s[3];
+};
+
+// Particle i looks for j when j is not larger (ties: higher index), so each pair is found once.
+inline bool searches(const Particles& p, Index i, Index j) {
+  const double ri = p.radius[i], rj = p.radius[j];
+  return rj < ri || (rj == ri && j > i);
+}
+
+}  // namespace
+
+NeighbourStats build_pairs(Particles& p, bool periodic, const PeriodicCell& cell,
+                           const NeighbourParams& np, PairTable& out) {
+  const Index n = p.n;
+  NeighbourStats stats;
+  double rmax = 0;
+  for (Index i = 0; i < n; ++i) rmax = std::max(rmax, p.radius[i]);
+  const double extra = np.range + np.skin;
+  const double max_cut = 2.0 * rmax + extra;
+
+  // Fractional coordinates s in [0, 1)^3 and the perpendicular widths W of the domain.
+  std::vector<double> s(static_cast<size_t>(3 * n));
+  Vec3 widths;
+  Mat3 h = Mat3::Identity();
+  Vec3 origin = Vec3::Zero();
+  if (periodic) {
+    h = cell.h;
+    const Mat3 hinv = cell.inverse();
+    widths = cell.widths();
+    for (int k = 0; k < 3; ++k) {
+      if (widths[k] < 2.0 * max_cut) {
+        throw std::runtime_error("periodic cell too small: width " + std::to_string(widths[k]) +
+                                 " m along cell vector " + std::to_string(k) +
+                                 " is below twice the largest interaction distance (" +
+                                 std::to_string(2.0 * max_cut) +
+                                 " m); use more particles or a larger cell");
+      }
+    }
+#pragma omp parallel for schedule(static)
+    for (Index i = 0; i < n; ++i) {
+      Vec3 si = hinv * load3(p.pos.data(), i);
+      for (int k = 0; k < 3; ++k) {
+        si[k] -= std::floor(si[k]);
+        if (si[k] >= 1.0) si[k] = 0.0;  // guard -tiny -> 1.0 after floor
+      }
+      store3(p.pos.data(), i, h * si);
+      store3(s.data(), i, si);
+    }
+  } else {
+    Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
+    for (Index i = 0; i < n; ++i) {
+      const Vec3 x = load3(p.pos.data(), i);
+      lo = lo.cwiseMin(x);
+      hi = hi.cwiseMax(x);
+    }
+    // a flat or empty extent gets the width of one interaction so bins stay meaningful
+    widths = (hi - lo).cwiseMax(Vec3::Constant(max_cut)) * (1.0 + 1e-12);
+    origin = lo;
+    for (Index i = 0; i < n; ++i) {
+      const Vec3 x = load3(p.pos.data(), i);
+      for (int k = 0; k < 3; ++k) s[3 * i + k] = std::min((x[k] - lo[k]) / widths[k], 1.0 - 1e-16);
+    }
+  }
+
+  // Bin size: about the reach of a typical (median) particle, never below the mean spacing.
+  std::vector<double> rs(p.radius.begin(), p.radius.end());
+  std::nth_element(rs.begin(), rs.begin() + static_cast<long>(rs.size() / 2), rs.end());
+  const double rmed = rs.empty() ? 0.0 : rs[rs.size() / 2];
+  const double vol = widths.prod();
+  double w_target = std::max(2.0 * rmed + extra, std::cbrt(vol / std::max<Index>(n, 1)));
+  int nb[3];
+  for (;;) {
+    Index tot = 1;
+    for (int k = 0; k < 3; ++k) {
+      nb[k] = static_cast<int>(std::max(1.0, std::floor(widths[k] / w_target)));
+      tot *= nb[k];
+    }
+    if (tot <= 4 * n + 27) break;
+    w_target *= 1.25;
+  }
+  const Index nbins = static_cast<Index>(nb[0]) * nb[1] * nb[2];
+  stats.bins = nbins;
+
+  // Counting sort of particles into bins.
+  std::vector<std::int32_t> bin_of(static_cast<size_t>(n));
+  std::vector<Index> bin_start(static_cast<size_t>(nbins + 1), 0);
+  std::vector<std::int32_t> bin_items(static_cast<size_t>(n));
+  for (Index i = 0; i < n; ++i) {
+    int c[3];
+    for (int k = 0; k < 3; ++k) c[k] = std::min(nb[k] - 1, static_cast<int>(s[3 * i + k] * nb[k]));
+    const Index bi = (static_cast<Index>(c[2]) * nb[1] + c[1]) * nb[0] + c[0];
+    bin_of[i] = static_cast<std::int32_t>(bi);
+    ++bin_start[bi + 1];
+  }
+  for (Index b = 0; b < nbins; ++b) bin_start[b + 1] += bin_start[b];
+  {
+    std::vector<Index> fill(bin_start.begin(), bin_start.end() - 1);
+    for (Index i = 0; i < n; ++i) bin_items[fill[bin_of[i]]++] = static_cast<std::int32_t>(i);
+  }
+
+  // Search: each thread handles a contiguous range of particles; outputs are concatenated in
+  // particle order, so the table does not depend on the thread count.
+  int nthreads = 1;
+#ifdef WETDEM_HAVE_OPENMP
+  nthreads = omp_get_max_threads();
+#endif
+  std::vector<std::vector<Found>> found(static_cast<size_t>(nthreads));
+  std::vector<std::vector<Index>> counts(static_cast<size_t>(nthreads));
+  std::vector<Index> checked(static_cast<size_t>(nthreads), 0);
+#pragma omp parallel num_threads(nthreads)
+  {
+    int tid = 0, nt = 1;
+#ifdef WETDEM_HAVE_OPENMP
+    tid = omp_get_thread_num();
+    nt = omp_get_num_threads();
+#endif
+    const Index i0 = n * tid / nt, i1 = n * (tid + 1) / nt;
+    auto& mine = found[static_cast<size_t>(tid)];
+    auto& cnt = counts[static_cast<size_t>(tid)];
+    cnt.assign(static_cast<size_t>(i1 - i0), 0);
+    std::vector<Found> local;
+    Index nchk = 0;
+    for (Index i = i0; i < i1; ++i) {
+      local.clear();
+      const double ri = p.radius[i];
+      const double reach = 2.0 * ri + extra;
+      int lo[3], hi[3];
+      bool all[3];
+      for (int k = 0; k < 3; ++k) {
+        const double sk = s[3 * i + k], d = reach / widths[k];
+        // clamp in floating point first: a thin domain makes d huge
+        const double span = static_cast<double>(nb[k]) + 1.0;
+        lo[k] = static_cast<int>(std::max(-span, std::floor((sk - d) * nb[k])));
+        hi[k] = static_cast<int>(std::min(2.0 * span, std::floor((sk + d) * nb[k])));
+        all[k] = false;
+        if (periodic) {
+          if (hi[k] - lo[k] + 1 >= nb[k]) {
+            lo[k] = 0;
+            hi[k] = nb[k] - 1;
+            all[k] = true;
+          }
+        } else {
+          lo[k] = std::max(lo[k], 0);
+          hi[k] = std::min(hi[k], nb[k] - 1);
+        }
+      }
+      const Vec3 xi = load3(p.pos.data(), i);
+      const Vec3 si(s[3 * i], s[3 * i + 1], s[3 * i + 2]);
+      for (int cz = lo[2]; cz <= hi[2]; ++cz) {
+        const int bz = all[2] ? cz : ((cz % nb[2]) + nb[2]) % nb[2];
+        for (int cy = lo[1]; cy <= hi[1]; ++cy) {
+          const int by = all[1] ? cy : ((cy % nb[1]) + nb[1]) % nb[1];
+          for (int cx = lo[0]; cx <= hi[0]; ++cx) {
+            const int bx = all[0] ? cx : ((cx % nb[0]) + nb[0]) % nb[0];
+            const Index bin = (static_cast<Index>(bz) * nb[1] + by) * nb[0] + bx;
+            for (Index q = bin_start[bin]; q < bin_start[bin + 1]; ++q) {
+              const Index j = bin_items[q];
+              if (!searches(p, i, j)) continue;
+              ++nchk;
+              const double cut = ri + p.radius[j] + extra;
+              Vec3 dx;
+              Found f{static_cast<std::int32_t>(j), {0, 0, 0}};
+              if (periodic) {
+                Vec3 ds = Vec3(s[3 * j], s[3 * j + 1], s[3 * j + 2]) - si;
+                for (int k = 0; k < 3; ++k) {
+                  const double sh = -std::nearbyint(ds[k]);
+                  ds[k] += sh;
+                  f.s[k] = static_cast<std::int8_t>(sh);
+                }
+                dx = h * ds;
+              } else {
+                dx = load3(p.pos.data(), j) - xi;
+              }
+              if (dx.squaredNorm() < cut * cut) local.push_back(f);
+            }
+          }
+        }
+      }
+      std::sort(local.begin(), local.end(),
+                [](const Found& u, const Found& v) { return u.b < v.b; });
+      cnt[static_cast<size_t>(i - i0)] = static_cast<Index>(local.size());
+      mine.insert(mine.end(), local.begin(), local.end());
+    }
+    checked[static_cast<size_t>(tid)] = nchk;
+  }
+  (void)origin;
+
+  Index total = 0;
+  for (auto& f : found) total += static_cast<Index>(f.size());
+  for (auto c : checked) stats.candidates_checked += c;
+  out.resize(total);
+  out.a_start.assign(static_cast<size_t>(n + 1), 0);
+  {
+    Index k = 0, i = 0;
+    for (size_t t = 0; t < found.size(); ++t) {
+      for (size_t q = 0; q < counts[t].size(); ++q, ++i) out.a_start[i + 1] = counts[t][q];
+      for (const auto& f : found[t]) {
+        out.b[k] = f.b;
+        for (int d = 0; d < 3; ++d) out.shift[3 * k + d] = f.s[d];
+        ++k;
+      }
+    }
+    for (Index q = 0; q < n; ++q) out.a_start[q + 1] += out.a_start[q];
+    for (Index q = 0; q < n; ++q)
+      for (Index e = out.a_start[q]; e < out.a_start[q + 1]; ++e)
+        out.a[e] = static_cast<std::int32_t>(q);
+  }
+  // Transposed index: pairs by b, in increasing pair order.
+  out.b_start.assign(static_cast<size_t>(n + 1), 0);
+  for (Index e = 0; e < total; ++e) ++out.b_start[out.b[e] + 1];
+  for (Index q = 0; q < n; ++q) out.b_start[q + 1] += out.b_start[q];
+  out.b_list.resize(static_cast<size_t>(total));
+  {
+    std::vector<Index> fill(out.b_start.begin(), out.b_start.end() - 1);
+    for (Index e = 0; e < total; ++e) out.b_list[fill[out.b[e]]++] = static_cast<std::int32_t>(e);
+  }
+  return stats;
+}
+
+void build_wall_candidates(const Particles& p, const WallBox& box, const NeighbourParams& np,
+                           WallTable& out) {
+  const Index n = p.n;
+  out.particle.clear();
+  out.wall.clear();
+  out.start.assign(static_cast<size_t>(n + 1), 0);
+  for (Index i = 0; i < n; ++i) {
+    const Vec3 x = load3(p.pos.data(), i);
+    const double cut = p.radius[i] + np.wall_range + np.skin;
+    for (int k = 0; k < 3; ++k) {
+      if (x[k] - box.lo[k] < cut) {
+        out.particle.push_back(static_cast<std::int32_t>(i));
+        out.wall.push_back(static_cast<std::int8_t>(2 * k));
+      }
+      if (box.hi[k] - x[k] < cut) {
+        out.particle.push_back(static_cast<std::int32_t>(i));
+        out.wall.push_back(static_cast<std::int8_t>(2 * k + 1));
+      }
+    }
+    out.start[i + 1] = static_cast<Index>(out.particle.size());
+  }
+  out.fn.assign(out.particle.size(), 0.0);
+}
+
+void carry_history(const PairTable& old, PairTable& fresh) {
+  const Index no = old.size(), nf = fresh.size();
+  Index u = 0;
+  for (Index v = 0; v < nf && u < no; ++v) {
+    const auto ka = fresh.a[v], kb = fresh.b[v];
+    while (u < no && (old.a[u] < ka || (old.a[u] == ka && old.b[u] < kb))) ++u;
+    if (u < no && old.a[u] == ka && old.b[u] == kb) {
+      for (int d = 0; d < 3; ++d) fresh.shear[3 * v + d] = old.shear[3 * u + d];
+      fresh.flags[v] = old.flags[u];
+      fresh.fn[v] = old.fn[u];
+    }
+  }
+}
+
+}  // namespace wetdem

@@ -1,0 +1,45 @@
+// Deterministic parallel reductions: fixed-size blocks summed in block order, so the result
+// does not depend on the number of threads (only on the data).
+#pragma once
+#include <algorithm>
+#include <array>
+#include <vector>
+
+#include "vec.hpp"
+
+namespace wetdem {
+
+constexpr Index kReduceBlock = 2048;
+
+inline Index n_blocks(Index n) {
+  return (n + kReduceBlock - 1) / kReduceBlock;
+}
+
+// Sum of K components produced by f(i, out) for i in [0, n); f adds into out[0..K).
+template <int K, class F>
+std::array<double, K> block_sum(Index n, F&& f) {
+  const Index nb = n_blocks(n);
+  std::vector<std::array<double, K>> part(static_cast<size_t>(nb));
+#pragma omp parallel for schedule(static)
+  for (Index b = 0; b < nb; ++b) {
+    std::array<double, K> acc{};
+    const Index e = std::min(n, (b + 1) * kReduceBlock);
+    for (Index i = b * kReduceBlock; i < e; ++i) f(i, acc);
+    part[static_cast<size_t>(b)] = acc;
+  }
+  std::array<double, K> tot{};
+  for (const auto& p : part)
+    for (int k = 0; k < K; ++k) tot[k] += p[k];
+  return tot;
+}
+
+// Largest value of f(i) (exact whatever the order).
+template <class F>
+double block_max(Index n, F&& f) {
+  double m = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : m)
+  for (Index i = 0; i < n; ++i) m = std::max(m, f(i));
+  return m;
+}
+
+}  // namespace wetdem

@@ -1,0 +1,563 @@
+#include "scene.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "reduce.hpp"
+
+namespace wetdem {
+namespace {
+
+constexpr double kWallRadius = 1e100;  // a wall is a sphere of (practically) infinite radius
+
+using Clock = std::chrono::steady_clock;
+inline double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+inline Vec3 wall_normal(int wall) {  // unit normal pointing from the wall into the box
+  Vec3 n = Vec3::Zero();
+  n[wall / 2] = (wall % 2 == 0) ? 1.0 : -1.0;
+  return n;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// Forces
+
+template <class Law>
+void Scene::pair_forces(const Law& law, double& friction, double& viscous) {
+  const bool need_stress = control.any_stress() && periodic;
+  const bool need_power = track_energy && periodic;
+  const Index np = pairs.size();
+  const double* x = p.pos.data();
+  const double* v = p.vel.data();
+  const double* w = p.omega.data();
+  const Mat3 h = cell.h, L = cell.L;
+  const bool per = periodic, rot = rotations;
+  const double step = dt;
+  Mat3 sigma = Mat3::Zero();
+
+  auto body = [&](Index k, std::array<double, 11>& acc) {
+    const Index a = pairs.a[k], b = pairs.b[k];
+    Vec3 d = load3(x, b) - load3(x, a);
+    if (per) {
+      d += h * Vec3(pairs.shift[3 * k], pairs.shift[3 * k + 1], pairs.shift[3 * k + 2]);
+    }
+    const double ra = p.radius[a], rb = p.radius[b];
+    const double dist = d.norm();
+    const double gap = dist - ra - rb;
+    if (gap >= 0.0) {
+      pairs.flags[k] &= static_cast<std::uint8_t>(~kInContact);
+      pairs.fn[k] = 0.0;
+      for (int c = 0; c < 3; ++c) {
+        pairs.shear[3 * k + c] = 0.0;
+        pairs.force[3 * k + c] = 0.0;
+        pairs.couple[3 * k + c] = 0.0;
+      }
+      return;
+    }
+    const Vec3 n = d / dist;
+    const double overlap = -gap;
+    const double arm_a = ra - 0.5 * overlap, arm_b = rb - 0.5 * overlap;
+    const Vec3 wa = load3(w, a), wb = load3(w, b);
+    Vec3 vc = load3(v, b) - load3(v, a) - wb.cross(arm_b * n) - wa.cross(arm_a * n);
+    if (per) vc += L * d;
+    const double vn = vc.dot(n);
+    const double ma = p.mass[a], mb = p.mass[b];
+    const contact::NormalResponse nr = law.normal(overlap, -vn, ra, rb, ma * mb / (ma + mb));
+
+    Vec3 fs = (pairs.flags[k] & kInContact) ? load3(pairs.shear.data(), k) : Vec3::Zero();
+    // Carry the spring into the new tangent plane (keeping its length), then twist it with the
+    // pair's mean spin about the normal.
+    const double len = fs.norm();
+    if (len > 0) {
+      fs -= fs.dot(n) * n;
+      const double l2 = fs.norm();
+      if (l2 > 0) fs *= len / l2;
+      if (rot) fs += (step * 0.5 * (wa + wb).dot(n)) * n.cross(fs);
+    }
+    const Vec3 vt = vc - vn * n;
+    const double kt = law.kt(overlap, ra, rb);
+    fs -= (kt * step) * vt;
+    const double fmax = law.tan_phi * nr.force;
+    acc[10] += (nr.force - nr.elastic) * (-vn) * step;  // work of the viscous normal part
+    const double f2 = fs.squaredNorm();
+    if (f2 > fmax * fmax) {
+      // slip: work of the sliding force over the slip displacement (|F_trial| - F_max) / kt
+      const double ft = std::sqrt(f2);
+      if (kt > 0) acc[9] += fmax * (ft - fmax) / kt;
+      fs *= fmax / ft;
+    }
+    const Vec3 f = nr.force * n + fs;
+    pairs.flags[k] |= kInContact;
+    pairs.fn[k] = nr.force;
+    store3(pairs.shear.data(), k, fs);
+    store3(pairs.force.data(), k, f);
+    store3(pairs.couple.data(), k, n.cross(fs));
+    pairs.arm[2 * k] = arm_a;
+    pairs.arm[2 * k + 1] = arm_b;
+    if (need_stress || need_power) {
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) acc[3 * r + c] += f[r] * d[c];
+    }
+  };
+  const auto tot = block_sum<11>(np, body);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) sigma(r, c) = tot[3 * r + c];
+  friction += tot[9];
+  viscous += tot[10];
+  if (need_stress || need_power) {
+    stress_now_ = sigma / cell.volume();
+    if (need_power) energy.boundary_work += -(sigma.cwiseProduct(L)).sum() * dt;
+  }
+}
+
+template <class Law>
+void Scene::wall_forces(const Law& law, double& dissipation) {
+  const Index nw = wall_contacts.size();
+  if (nw == 0) {
+    walls.force.fill(0.0);
+    return;
+  }
+  auto body = [&](Index k, std::array<double, 7>& acc) {
+    const Index i = wall_contacts.particle[k];
+    const int wall = wall_contacts.wall[k];
+    const int ax = wall / 2;
+    const bool lower = (wall % 2 == 0);
+    const double xi = p.pos[3 * i + ax];
+    const double dist = lower ? xi - walls.lo[ax] : walls.hi[ax] - xi;
+    const double gap = dist - p.radius[i];
+    if (gap >= 0.0) {
+      wall_contacts.fn[k] = 0.0;
+      return;
+    }
+    const double sgn = lower ? 1.0 : -1.0;
+    const double vw = lower ? walls.vlo[ax] : walls.vhi[ax];
+    const double vrel = sgn * (p.vel[3 * i + ax] - vw);  // separating speed
+    const contact::NormalResponse nr = law.normal(-gap, -vrel, p.radius[i], kWallRadius, p.mass[i]);
+    wall_contacts.fn[k] = nr.force;
+    acc[wall] += nr.force;
+    acc[6] += (nr.force - nr.elastic) * (-vrel) * dt;
+  };
+  const auto tot = block_sum<7>(nw, body);
+  for (int q = 0; q < 6; ++q) walls.force[q] = tot[q];
+  dissipation += tot[6];
+}
+
+void Scene::compute_forces() {
+  if (model == ContactModel::kLinear) {
+    pair_forces(linear, energy.friction, energy.viscous);
+    if (!periodic) wall_forces(linear, energy.viscous);
+  } else {
+    pair_forces(hertz, energy.friction, energy.viscous);
+    if (!periodic) wall_forces(hertz, energy.viscous);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Integration
+
+double Scene::sum_and_kick(double kick) {
+  const double alpha = local_damping;
+  const double half = kick * dt;
+  const bool rot = rotations;
+  auto body = [&](Index i, std::array<double, 1>& acc) {
+    Vec3 f = p.mass[i] * gravity, t = Vec3::Zero();
+    for (Index e = pairs.a_start[i]; e < pairs.a_start[i + 1]; ++e) {
+      f -= load3(pairs.force.data(), e);
+      t -= pairs.arm[2 * e] * load3(pairs.couple.data(), e);
+    }
+    for (Index q = pairs.b_start[i]; q < pairs.b_start[i + 1]; ++q) {
+      const Index e = pairs.b_list[q];
+      f += load3(pairs.force.data(), e);
+      t -= pairs.arm[2 * e + 1] * load3(pairs.couple.data(), e);
+    }
+    if (!periodic) {
+      for (Index q = wall_contacts.start[i]; q < wall_contacts.start[i + 1]; ++q)
+        f += wall_contacts.fn[q] * wall_normal(wall_contacts.wall[q]);
+    }
+    Vec3 vi = load3(p.vel.data(), i), wi = load3(p.omega.data(), i);
+    if (alpha > 0) {
+      double d = 0;
+      for (int c = 0; c < 3; ++c) {
+        const double fd = alpha * std::abs(f[c]);
+        if (vi[c] > 0) {
+          f[c] -= fd;
+          d += fd * vi[c];
+        } else if (vi[c] < 0) {
+          f[c] += fd;
+          d -= fd * vi[c];
+        }
+        if (rot) {
+          const double td = alpha * std::abs(t[c]);
+          if (wi[c] > 0) {
+            t[c] -= td;
+            d += td * wi[c];
+          } else if (wi[c] < 0) {
+            t[c] += td;
+            d -= td * wi[c];
+          }
+        }
+      }
+      acc[0] += d * dt;
+    }
+    store3(p.force.data(), i, f);
+    store3(p.torque.data(), i, t);
+    if (half != 0.0) {
+      store3(p.vel.data(), i, vi + (half * p.inv_mass[i]) * f);
+      if (rot) store3(p.omega.data(), i, wi + (half * p.inv_inertia[i]) * t);
+    }
+  };
+  return block_sum<1>(p.n, body)[0];
+}
+
+void Scene::kick_drift() {
+  const double half = 0.5 * dt;
+  const Mat3 L = cell.L;
+  const bool affine = periodic && !L.isZero(0.0);
+  const bool rot = rotations;
+  int bad = 0;
+#pragma omp parallel for schedule(static) reduction(max : bad)
+  for (Index i = 0; i < p.n; ++i) {
+    const Vec3 v = load3(p.vel.data(), i) + (half * p.inv_mass[i]) * load3(p.force.data(), i);
+    store3(p.vel.data(), i, v);
+    if (rot) {
+      store3(p.omega.data(), i,
+             load3(p.omega.data(), i) + (half * p.inv_inertia[i]) * load3(p.torque.data(), i));
+    }
+    Vec3 x = load3(p.pos.data(), i);
+    const Vec3 dx = dt * (affine ? Vec3(v + L * x) : v);
+    x += dx;
+    store3(p.pos.data(), i, x);
+    if (!x.allFinite() || !v.allFinite()) {
+      bad = std::max(bad, 2);
+    } else if ((dt * v).squaredNorm() > 0.25 * p.radius[i] * p.radius[i]) {
+      bad = std::max(bad, 1);
+    }
+  }
+  if (periodic) {
+    cell.h += dt * L * cell.h;
+  } else {
+    walls.lo += dt * walls.vlo;
+    walls.hi += dt * walls.vhi;
+  }
+  if (bad) {
+    Index who = -1;
+    for (Index i = 0; i < p.n && who < 0; ++i) {
+      const Vec3 v = load3(p.vel.data(), i);
+      if (!load3(p.pos.data(), i).allFinite() || !v.allFinite() ||
+          (dt * v).squaredNorm() > 0.25 * p.radius[i] * p.radius[i])
+        who = i;
+    }
+    error = (bad == 2 ? "non-finite position or velocity of particle "
+                      : "particle moved more than half its radius in one step: particle ") +
+            std::to_string(who) +
+            " (the integration is unstable: time step too large, or forces exploding)";
+  }
+}
+
+void Scene::apply_control() {
+  Vec3 measured = Vec3::Zero();
+  if (control.any_stress()) {
+    if (periodic) {
+      measured = stress_now_.diagonal();
+    } else {
+      for (int k = 0; k < 3; ++k)
+        measured[k] = 0.5 * (walls.force[2 * k] + walls.force[2 * k + 1]) / walls.area(k);
+    }
+  }
+  for (int k = 0; k < 3; ++k) {
+    const double rate = control.axis[k].rate(measured[k]);
+    if (periodic) {
+      cell.L(k, k) = -rate;
+    } else {
+      const double w = walls.hi[k] - walls.lo[k];
+      walls.vlo[k] = 0.5 * rate * w;
+      walls.vhi[k] = -0.5 * rate * w;
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Neighbours
+
+bool Scene::needs_rebuild() const {
+  const double skin = nparams.skin;
+  Mat3 F = Mat3::Identity();
+  if (periodic) F = cell.h * h_at_build_.inverse();
+  const bool affine = periodic && !(F - Mat3::Identity()).isZero(0.0);
+  const double dmax = std::sqrt(block_max(p.n, [&](Index i) {
+    Vec3 ref = load3(pos_at_build_.data(), i);
+    if (affine) ref = F * ref;
+    return (load3(p.pos.data(), i) - ref).squaredNorm();
+  }));
+  const double strain = periodic ? (F - Mat3::Identity()).norm() * max_cut_ : 0.0;
+  if (2.0 * dmax + strain >= skin) return true;
+  if (!periodic) {
+    const double wd = std::max((walls.lo - lo_at_build_).cwiseAbs().maxCoeff(),
+                               (walls.hi - hi_at_build_).cwiseAbs().maxCoeff());
+    if (dmax + wd >= skin) return true;
+  }
+  return false;
+}
+
+void Scene::rebuild() {
+  PairTable fresh;
+  last_stats = build_pairs(p, periodic, cell, nparams, fresh);
+  carry_history(pairs, fresh);
+  pairs = std::move(fresh);
+  if (!periodic) {
+    for (Index i = 0; i < p.n; ++i) {
+      for (int k = 0; k < 3; ++k) {
+        const double xk = p.pos[3 * i + k];
+        if (xk < walls.lo[k] - p.radius[i] || xk > walls.hi[k] + p.radius[i]) {
+          error = "particle " + std::to_string(i) + " left the wall box along axis " +
+                  std::to_string(k) + " (walls too soft for the load, or time step too large)";
+          break;
+        }
+      }
+      if (!error.empty()) break;
+    }
+    build_wall_candidates(p, walls, nparams, wall_contacts);
+  }
+  pos_at_build_ = p.pos;
+  h_at_build_ = cell.h;
+  lo_at_build_ = walls.lo;
+  hi_at_build_ = walls.hi;
+  double rmax = 0;
+  for (Index i = 0; i < p.n; ++i) rmax = std::max(rmax, p.radius[i]);
+  max_cut_ = 2.0 * rmax + nparams.range + nparams.skin;
+  ++rebuilds;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Run loop
+
+Index Scene::run(Index n) {
+  error.clear();
+  error_step = -1;
+  if (!forces_valid_) {
+    rebuild();
+    compute_forces();
+    sum_and_kick(0.0);
+    apply_control();
+    forces_valid_ = true;
+  }
+  for (Index s = 0; s < n; ++s) {
+    auto t0 = Clock::now();
+    kick_drift();
+    if (!error.empty()) {
+      error_step = step_count;
+      return s;
+    }
+    if (needs_rebuild()) {
+      rebuild();
+      if (check_stability) {
+        const double dtc = critical_timestep();
+        if (dt > dtc) {
+          error = "time step " + std::to_string(dt) + " s exceeds the stability limit " +
+                  std::to_string(dtc) +
+                  " s of the current contact network (contacts stiffened under load); "
+                  "use a smaller time step";
+        }
+      }
+      if (!error.empty()) {
+        error_step = step_count;
+        return s;
+      }
+    }
+    if (timing) timers.neighbours += seconds_since(t0), t0 = Clock::now();
+    compute_forces();
+    if (timing) timers.forces += seconds_since(t0), t0 = Clock::now();
+    const double dd = sum_and_kick(0.5);
+    if (track_energy) {
+      energy.local_damping += dd;
+      if (!periodic) {
+        double pw = 0;
+        for (int k = 0; k < 3; ++k)
+          pw += walls.force[2 * k] * walls.vlo[k] - walls.force[2 * k + 1] * walls.vhi[k];
+        energy.boundary_work += pw * dt;
+      }
+    }
+    apply_control();
+    if (timing) timers.integration += seconds_since(t0);
+    ++step_count;
+    time += dt;
+  }
+  return n;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Diagnostics
+
+Mat3 Scene::love_stress(int part) const {
+  const Index np = pairs.size();
+  const Mat3 h = cell.h;
+  auto tot = block_sum<9>(np, [&](Index k, std::array<double, 9>& acc) {
+    if (part == 2) return;  // no capillary forces in a dry scene
+    const Index a = pairs.a[k], b = pairs.b[k];
+    Vec3 d = load3(p.pos.data(), b) - load3(p.pos.data(), a);
+    if (periodic) d += h * Vec3(pairs.shift[3 * k], pairs.shift[3 * k + 1], pairs.shift[3 * k + 2]);
+    const Vec3 f = load3(pairs.force.data(), k);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) acc[3 * r + c] += f[r] * d[c];
+  });
+  Mat3 s;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) s(r, c) = tot[3 * r + c];
+  return s / volume();
+}
+
+Mat3 Scene::boundary_stress() const {
+  Mat3 s = Mat3::Zero();
+  if (!periodic) {
+    for (int k = 0; k < 3; ++k)
+      s(k, k) = 0.5 * (walls.force[2 * k] + walls.force[2 * k + 1]) / walls.area(k);
+    return s;
+  }
+  // Traction across the cell faces: sum of the forces of the pairs whose branch crosses the
+  // periodic boundary, sigma = (1/V) sum f (x) (h c), c = signed number of faces crossed.
+  const Mat3 h = cell.h, hinv = cell.inverse();
+  auto tot = block_sum<9>(pairs.size(), [&](Index k, std::array<double, 9>& acc) {
+    const Index a = pairs.a[k], b = pairs.b[k];
+    const Vec3 sa = hinv * load3(p.pos.data(), a);
+    const Vec3 sb = hinv * load3(p.pos.data(), b) +
+                    Vec3(pairs.shift[3 * k], pairs.shift[3 * k + 1], pairs.shift[3 * k + 2]);
+    Vec3 c;
+    for (int q = 0; q < 3; ++q) c[q] = std::floor(sb[q]) - std::floor(sa[q]);
+    if (c.isZero(0.0)) return;
+    const Vec3 l = h * c, f = load3(pairs.force.data(), k);
+    for (int r = 0; r < 3; ++r)
+      for (int q = 0; q < 3; ++q) acc[3 * r + q] += f[r] * l[q];
+  });
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) s(r, c) = tot[3 * r + c];
+  return s / volume();
+}
+
+Energy Scene::energies() const {
+  Energy e = energy;
+  const auto kin = block_sum<2>(p.n, [&](Index i, std::array<double, 2>& acc) {
+    acc[0] += 0.5 * p.mass[i] * load3(p.vel.data(), i).squaredNorm();
+    acc[1] += 0.5 * p.inertia[i] * load3(p.omega.data(), i).squaredNorm();
+  });
+  e.kinetic_translational = kin[0];
+  e.kinetic_rotational = kin[1];
+  auto elastic = [&](const auto& law) {
+    const Mat3 h = cell.h;
+    auto el = block_sum<2>(pairs.size(), [&](Index k, std::array<double, 2>& acc) {
+      if (!(pairs.flags[k] & kInContact)) return;
+      const Index a = pairs.a[k], b = pairs.b[k];
+      Vec3 d = load3(p.pos.data(), b) - load3(p.pos.data(), a);
+      if (periodic)
+        d += h * Vec3(pairs.shift[3 * k], pairs.shift[3 * k + 1], pairs.shift[3 * k + 2]);
+      const double ov = p.radius[a] + p.radius[b] - d.norm();
+      if (ov <= 0) return;
+      acc[0] += law.normal_energy(ov, p.radius[a], p.radius[b]);
+      const double kt = law.kt(ov, p.radius[a], p.radius[b]);
+      if (kt > 0) acc[1] += load3(pairs.shear.data(), k).squaredNorm() / (2.0 * kt);
+    });
+    double wall_e = 0;
+    if (!periodic) {
+      for (Index k = 0; k < wall_contacts.size(); ++k) {
+        const Index i = wall_contacts.particle[k];
+        const int wall = wall_contacts.wall[k], ax = wall / 2;
+        const double xi = p.pos[3 * i + ax];
+        const double dist = (wall % 2 == 0) ? xi - walls.lo[ax] : walls.hi[ax] - xi;
+        const double ov = p.radius[i] - dist;
+        if (ov > 0) wall_e += law.normal_energy(ov, p.radius[i], kWallRadius);
+      }
+    }
+    e.elastic_normal = el[0] + wall_e;
+    e.elastic_tangential = el[1];
+  };
+  if (model == ContactModel::kLinear)
+    elastic(linear);
+  else
+    elastic(hertz);
+  return e;
+}
+
+template <class Law>
+double Scene::gershgorin(const Law& law) const {
+  // Upper bound of the highest angular frequency of the linearised system (Gershgorin circles
+  // of M^-1/2 K M^-1/2): w^2 <= max_i sum_c k_c (1/m_i + 1/sqrt(m_i m_j)), with k_c the larger
+  // of the normal stiffness and the tangential one raised by the rotational coupling (3.5 kt
+  // for solid spheres: 1 + m R^2 / I).
+  const double rot_factor = rotations ? 3.5 : 1.0;
+  std::vector<double> w2(static_cast<size_t>(p.n), 0.0);
+  const Mat3 h = cell.h;
+  for (Index k = 0; k < pairs.size(); ++k) {
+    const Index a = pairs.a[k], b = pairs.b[k];
+    Vec3 d = load3(p.pos.data(), b) - load3(p.pos.data(), a);
+    if (periodic) d += h * Vec3(pairs.shift[3 * k], pairs.shift[3 * k + 1], pairs.shift[3 * k + 2]);
+    const double ov = p.radius[a] + p.radius[b] - d.norm();
+    if (ov <= 0) continue;
+    const double kc = std::max(law.kn_at(ov, p.radius[a], p.radius[b]),
+                               rot_factor * law.kt(ov, p.radius[a], p.radius[b]));
+    const double cross = kc / std::sqrt(p.mass[a] * p.mass[b]);
+    w2[a] += kc * p.inv_mass[a] + cross;
+    w2[b] += kc * p.inv_mass[b] + cross;
+  }
+  if (!periodic) {
+    for (Index k = 0; k < wall_contacts.size(); ++k) {
+      const Index i = wall_contacts.particle[k];
+      const int wall = wall_contacts.wall[k], ax = wall / 2;
+      const double xi = p.pos[3 * i + ax];
+      const double dist = (wall % 2 == 0) ? xi - walls.lo[ax] : walls.hi[ax] - xi;
+      const double ov = p.radius[i] - dist;
+      if (ov > 0) w2[i] += law.kn_at(ov, p.radius[i], kWallRadius) * p.inv_mass[i];
+    }
+  }
+  double m = 0;
+  for (double x : w2) m = std::max(m, x);
+  return m;
+}
+
+double Scene::critical_timestep() const {
+  const double w2 = model == ContactModel::kLinear ? gershgorin(linear) : gershgorin(hertz);
+  return w2 > 0 ? 2.0 / std::sqrt(w2) : std::numeric_limits<double>::infinity();
+}
+
+std::vector<double> Scene::resultant_forces() const {
+  std::vector<double> out(static_cast<size_t>(3 * p.n));
+#pragma omp parallel for schedule(static)
+  for (Index i = 0; i < p.n; ++i) {
+    Vec3 f = p.mass[i] * gravity;
+    for (Index e = pairs.a_start[i]; e < pairs.a_start[i + 1]; ++e)
+      f -= load3(pairs.force.data(), e);
+    for (Index q = pairs.b_start[i]; q < pairs.b_start[i + 1]; ++q)
+      f += load3(pairs.force.data(), pairs.b_list[q]);
+    if (!periodic)
+      for (Index q = wall_contacts.start[i]; q < wall_contacts.start[i + 1]; ++q)
+        f += wall_contacts.fn[q] * wall_normal(wall_contacts.wall[q]);
+    store3(out.data(), i, f);
+  }
+  return out;
+}
+
+double Scene::unbalanced_force_ratio() const {
+  // mean |resultant force on particles| / mean |interaction force| (interactions carrying force)
+  const auto res = resultant_forces();
+  const auto r = block_sum<1>(
+      p.n, [&](Index i, std::array<double, 1>& acc) { acc[0] += load3(res.data(), i).norm(); });
+  const auto c = block_sum<2>(pairs.size(), [&](Index k, std::array<double, 2>& acc) {
+    const double f = load3(pairs.force.data(), k).norm();
+    if (f > 0) {
+      acc[0] += f;
+      acc[1] += 1;
+    }
+  });
+  double fw = 0, nw = 0;
+  for (Index k = 0; k < wall_contacts.size(); ++k)
+    if (wall_contacts.fn[k] > 0) fw += wall_contacts.fn[k], nw += 1;
+  const double nint = c[1] + nw;
+  if (nint == 0 || p.n == 0) return std::numeric_limits<double>::quiet_NaN();
+  return (r[0] / p.n) / ((c[0] + fw) / nint);
+}
+
+}  // namespace wetdem

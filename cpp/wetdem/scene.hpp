@@ -1,0 +1,101 @@
+// The scene owns particles, domain, interactions and laws, and advances them with velocity
+// Verlet. Inputs are validated in Python; the core trusts them but still stops cleanly when a
+// run becomes unstable (non-finite state, runaway displacements).
+#pragma once
+#include <array>
+#include <string>
+
+#include "cell.hpp"
+#include "contact/hertz_mindlin.hpp"
+#include "contact/linear.hpp"
+#include "interactions.hpp"
+#include "neighbours.hpp"
+#include "particles.hpp"
+#include "servo.hpp"
+
+namespace wetdem {
+
+enum class ContactModel { kLinear = 0, kHertzMindlin = 1 };
+
+struct Energy {
+  double kinetic_translational = 0, kinetic_rotational = 0;
+  double elastic_normal = 0, elastic_tangential = 0;
+  double friction = 0, viscous = 0, local_damping = 0;  // cumulated dissipation [J]
+  double boundary_work = 0;                             // cumulated work done on the sample [J]
+};
+
+struct StepTimers {
+  double neighbours = 0, forces = 0, integration = 0;  // seconds, cumulated
+};
+
+class Scene {
+ public:
+  Particles p;
+  bool periodic = true;
+  PeriodicCell cell;
+  WallBox walls;
+  BoundaryControl control;
+
+  ContactModel model = ContactModel::kLinear;
+  contact::Linear linear;
+  contact::HertzMindlin hertz;
+
+  double dt = 0;
+  double local_damping = 0;  // Cundall coefficient alpha in [0, 1)
+  Vec3 gravity = Vec3::Zero();
+  bool rotations = true;
+  bool track_energy = false;
+  bool check_stability = true;
+  NeighbourParams nparams;
+
+  PairTable pairs;
+  WallTable wall_contacts;
+
+  Index step_count = 0;
+  double time = 0;
+  Index rebuilds = 0;
+  NeighbourStats last_stats;  // of the last neighbour build
+  Energy energy;  // dissipation and boundary-work accumulators (stored parts computed on demand)
+  StepTimers timers;
+  bool timing = false;
+
+  // Failure report of the last run(): empty when fine.
+  std::string error;
+  Index error_step = -1;
+
+  // Advance n steps; returns the number of steps done (fewer when an error stopped the run).
+  Index run(Index n);
+
+  // Diagnostics (compression positive stresses, (3,3) row-major).
+  Mat3 love_stress(int part) const;  // part: 0 all, 1 contact, 2 capillary
+  Mat3 boundary_stress() const;      // walls: wall forces / areas; periodic: traction on faces
+  double volume() const { return periodic ? cell.volume() : walls.volume(); }
+  Energy energies() const;           // kinetic and elastic parts filled in from the state
+  double critical_timestep() const;  // Gershgorin bound from the current contacts (inf if none)
+  std::vector<double> resultant_forces() const;  // (N,3) undamped resultant on each particle
+  double unbalanced_force_ratio() const;
+  void rebuild();  // force a neighbour rebuild (after editing the state)
+  void invalidate() { forces_valid_ = false; }
+
+ private:
+  bool forces_valid_ = false;
+  std::vector<double> pos_at_build_;
+  Mat3 h_at_build_ = Mat3::Identity();
+  Vec3 lo_at_build_ = Vec3::Zero(), hi_at_build_ = Vec3::Zero();
+  double max_cut_ = 0;
+  Mat3 stress_now_ = Mat3::Zero();  // Love stress of the last force evaluation (when needed)
+
+  bool needs_rebuild() const;
+  void compute_forces();
+  template <class Law>
+  void pair_forces(const Law& law, double& friction, double& viscous);
+  template <class Law>
+  void wall_forces(const Law& law, double& dissipation);
+  template <class Law>
+  double gershgorin(const Law& law) const;
+  double sum_and_kick(double kick);  // kick: fraction of dt; returns damping dissipation
+  void kick_drift();
+  void apply_control();
+};
+
+}  // namespace wetdem

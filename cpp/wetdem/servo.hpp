@@ -1,0 +1,35 @@
+// Boundary control per axis: an imposed strain rate, or a stress target reached by a
+// proportional servo on the strain rate. Strain rates and stresses compression positive.
+#pragma once
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+namespace wetdem {
+
+struct AxisControl {
+  enum Mode { kStrainRate = 0, kStress = 1 } mode = kStrainRate;
+  double strain_rate = 0;   // imposed rate [1/s] (kStrainRate), compression positive
+  double stress = 0;        // target stress [Pa] (kStress), compression positive
+  double gain = 0;          // [1/s] rate per unit relative stress error (kStress)
+  double max_rate = 0;      // cap on |rate| [1/s] (kStress)
+  double stress_scale = 1;  // [Pa] relative error = (target - measured) / stress_scale
+
+  // Strain rate to apply next, from the stress measured now along this axis.
+  double rate(double measured) const {
+    if (mode == kStrainRate) return strain_rate;
+    const double r = gain * (stress - measured) / stress_scale;
+    return std::clamp(r, -max_rate, max_rate);
+  }
+};
+
+struct BoundaryControl {
+  std::array<AxisControl, 3> axis{};
+  bool any_stress() const {
+    for (const auto& a : axis)
+      if (a.mode == AxisControl::kStress) return true;
+    return false;
+  }
+};
+
+}  // namespace wetdem

@@ -1,0 +1,36 @@
+"""Thread-count control for the compiled kernels (OpenMP)."""
+
+from __future__ import annotations
+
+import contextlib
+
+from . import _core
+
+__all__ = ["get_num_threads", "set_num_threads", "num_threads"]
+
+
+def get_num_threads() -> int:
+    """Number of threads the kernels use."""
+    return int(_core.get_num_threads())
+
+
+def set_num_threads(n: int) -> None:
+    """Set the number of threads the kernels use (process-wide, ``n >= 1``).
+
+    Results are bit-identical run to run for a given input, seed and thread count; the force
+    accumulation is also independent of the thread count (fixed summation order).
+    """
+    if int(n) != n or n < 1:
+        raise ValueError(f"n must be a whole number >= 1, got {n!r}")
+    _core.set_num_threads(int(n))
+
+
+@contextlib.contextmanager
+def num_threads(n: int):
+    """Context manager: ``with wetdem.num_threads(2): scene.run(1000)``."""
+    old = get_num_threads()
+    set_num_threads(n)
+    try:
+        yield
+    finally:
+        set_num_threads(old)
