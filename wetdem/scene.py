@@ -347,10 +347,19 @@ class Scene:
     def boundary_stress(self) -> np.ndarray:
         """Stress (3, 3) [Pa] from the boundary, compression positive.
 
-        Walls: wall forces over the current face areas (diagonal). Periodic cell: tractions of
-        the interactions crossing the cell faces, ``(1/V) sum f (x) (h c)``, c the faces crossed.
+        Walls: the mean-stress theorem over the sphere-wall contacts,
+        ``-(1/V) sum F_c (x) x_c`` (F_c wall force on the sphere, x_c the contact point);
+        periodic cell: tractions of the interactions crossing the cell faces,
+        ``(1/V) sum f (x) (h c)``, c the faces crossed. Equal to :meth:`stress` at equilibrium.
         """
         return np.array(self._core.boundary_stress())
+
+    def wall_stress(self) -> np.ndarray:
+        """(3,) mean normal wall force over the current face area per axis [Pa] (wall scenes);
+        what the wall servo controls."""
+        if self.periodic:
+            raise ValueError("wall_stress: this scene has no walls")
+        return np.array(self._core.wall_stress())
 
     def interactions(self) -> dict:
         """Sphere-sphere interaction candidates as arrays (copies), one row per pair.

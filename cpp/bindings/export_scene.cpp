@@ -216,6 +216,7 @@ void export_scene(py::module_& m) {
       .def("rebuild", &Scene::rebuild, py::call_guard<py::gil_scoped_release>())
       .def("love_stress", &Scene::love_stress, py::arg("part") = 0)
       .def("boundary_stress", &Scene::boundary_stress)
+      .def("wall_stress", &Scene::wall_stress)
       .def("volume", &Scene::volume)
       .def("critical_timestep", &Scene::critical_timestep)
       .def("unbalanced_force_ratio", &Scene::unbalanced_force_ratio)

@@ -165,6 +165,11 @@ double Scene::sum_and_kick(double kick) {
   const double alpha = local_damping;
   const double half = kick * dt;
   const bool rot = rotations;
+  const bool track = track_energy && alpha > 0;
+  if (track) {
+    damp_force_.resize(static_cast<size_t>(3 * p.n));
+    damp_torque_.resize(static_cast<size_t>(3 * p.n));
+  }
   auto body = [&](Index i, std::array<double, 1>& acc) {
     Vec3 f = p.mass[i] * gravity, t = Vec3::Zero();
     for (Index e = pairs.a_start[i]; e < pairs.a_start[i + 1]; ++e) {
@@ -180,36 +185,30 @@ double Scene::sum_and_kick(double kick) {
       for (Index q = wall_contacts.start[i]; q < wall_contacts.start[i + 1]; ++q)
         f += wall_contacts.fn[q] * wall_normal(wall_contacts.wall[q]);
     }
-    Vec3 vi = load3(p.vel.data(), i), wi = load3(p.omega.data(), i);
+    const Vec3 vi = load3(p.vel.data(), i), wi = load3(p.omega.data(), i);
+    Vec3 fd = Vec3::Zero(), td = Vec3::Zero();  // damping force and torque
     if (alpha > 0) {
-      double d = 0;
       for (int c = 0; c < 3; ++c) {
-        const double fd = alpha * std::abs(f[c]);
-        if (vi[c] > 0) {
-          f[c] -= fd;
-          d += fd * vi[c];
-        } else if (vi[c] < 0) {
-          f[c] += fd;
-          d -= fd * vi[c];
-        }
-        if (rot) {
-          const double td = alpha * std::abs(t[c]);
-          if (wi[c] > 0) {
-            t[c] -= td;
-            d += td * wi[c];
-          } else if (wi[c] < 0) {
-            t[c] += td;
-            d -= td * wi[c];
-          }
-        }
+        if (vi[c] != 0) fd[c] = -alpha * std::abs(f[c]) * (vi[c] > 0 ? 1.0 : -1.0);
+        if (rot && wi[c] != 0) td[c] = -alpha * std::abs(t[c]) * (wi[c] > 0 ? 1.0 : -1.0);
       }
-      acc[0] += d * dt;
+      f += fd;
+      t += td;
     }
     store3(p.force.data(), i, f);
     store3(p.torque.data(), i, t);
+    const Vec3 vn = vi + (half * p.inv_mass[i]) * f, wn = wi + (half * p.inv_inertia[i]) * t;
     if (half != 0.0) {
-      store3(p.vel.data(), i, vi + (half * p.inv_mass[i]) * f);
-      if (rot) store3(p.omega.data(), i, wi + (half * p.inv_inertia[i]) * t);
+      store3(p.vel.data(), i, vn);
+      if (rot) store3(p.omega.data(), i, wn);
+    }
+    if (track) {
+      // The damping force acts in this half kick and the next: its work in each is
+      // (dt/2) F_d . (mean velocity over that kick); this one is booked now, the next one
+      // in kick_drift, so the books close to round-off.
+      acc[0] -= half * (fd.dot(0.5 * (vi + vn)) + (rot ? td.dot(0.5 * (wi + wn)) : 0.0));
+      store3(damp_force_.data(), i, fd);
+      store3(damp_torque_.data(), i, td);
     }
   };
   return block_sum<1>(p.n, body)[0];
@@ -221,14 +220,20 @@ void Scene::kick_drift() {
   const bool affine = periodic && !L.isZero(0.0);
   const bool rot = rotations;
   int bad = 0;
-#pragma omp parallel for schedule(static) reduction(max : bad)
+  const bool track = track_energy && local_damping > 0 && !damp_force_.empty();
+  double work = 0;
+#pragma omp parallel for schedule(static) reduction(max : bad) reduction(+ : work)
   for (Index i = 0; i < p.n; ++i) {
-    const Vec3 v = load3(p.vel.data(), i) + (half * p.inv_mass[i]) * load3(p.force.data(), i);
+    const Vec3 v0 = load3(p.vel.data(), i);
+    const Vec3 v = v0 + (half * p.inv_mass[i]) * load3(p.force.data(), i);
     store3(p.vel.data(), i, v);
     if (rot) {
-      store3(p.omega.data(), i,
-             load3(p.omega.data(), i) + (half * p.inv_inertia[i]) * load3(p.torque.data(), i));
+      const Vec3 w0 = load3(p.omega.data(), i);
+      const Vec3 w = w0 + (half * p.inv_inertia[i]) * load3(p.torque.data(), i);
+      store3(p.omega.data(), i, w);
+      if (track) work += half * load3(damp_torque_.data(), i).dot(0.5 * (w0 + w));
     }
+    if (track) work += half * load3(damp_force_.data(), i).dot(0.5 * (v0 + v));
     Vec3 x = load3(p.pos.data(), i);
     const Vec3 dx = dt * (affine ? Vec3(v + L * x) : v);
     x += dx;
@@ -239,6 +244,8 @@ void Scene::kick_drift() {
       bad = std::max(bad, 1);
     }
   }
+  // diagnostics only: this sum's order may vary with threads, it never feeds the dynamics
+  energy.local_damping -= work;
   if (periodic) {
     cell.h += dt * L * cell.h;
   } else {
@@ -266,8 +273,7 @@ void Scene::apply_control() {
     if (periodic) {
       measured = stress_now_.diagonal();
     } else {
-      for (int k = 0; k < 3; ++k)
-        measured[k] = 0.5 * (walls.force[2 * k] + walls.force[2 * k + 1]) / walls.area(k);
+      measured = wall_stress();
     }
   }
   for (int k = 0; k < 3; ++k) {
@@ -409,15 +415,39 @@ Mat3 Scene::love_stress(int part) const {
   Mat3 s;
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) s(r, c) = tot[3 * r + c];
+  if (!periodic && part != 2) {
+    // sphere-wall contacts: force on the sphere times the arm from its centre to the contact
+    // point on the wall plane, fn * dist n (x) n (compression positive)
+    for (Index k = 0; k < wall_contacts.size(); ++k) {
+      const double fn = wall_contacts.fn[k];
+      if (fn == 0) continue;
+      const Index i = wall_contacts.particle[k];
+      const int wall = wall_contacts.wall[k], ax = wall / 2;
+      const double xi = p.pos[3 * i + ax];
+      const double dist = (wall % 2 == 0) ? xi - walls.lo[ax] : walls.hi[ax] - xi;
+      s(ax, ax) += fn * dist;
+    }
+  }
   return s / volume();
 }
 
 Mat3 Scene::boundary_stress() const {
   Mat3 s = Mat3::Zero();
   if (!periodic) {
-    for (int k = 0; k < 3; ++k)
-      s(k, k) = 0.5 * (walls.force[2 * k] + walls.force[2 * k + 1]) / walls.area(k);
-    return s;
+    // Mean-stress theorem: sigma = -(1/V) sum_c F_c (x) x_c over the sphere-wall contacts, F_c
+    // the force of the wall on the sphere, x_c the contact point on the wall plane (measured
+    // from the box centre). Moments of uneven wall loads give the off-diagonal terms.
+    const Vec3 mid = 0.5 * (walls.lo + walls.hi);
+    for (Index k = 0; k < wall_contacts.size(); ++k) {
+      const double fn = wall_contacts.fn[k];
+      if (fn == 0) continue;
+      const Index i = wall_contacts.particle[k];
+      const int wall = wall_contacts.wall[k], ax = wall / 2;
+      Vec3 xc = load3(p.pos.data(), i) - mid;
+      xc[ax] = ((wall % 2 == 0) ? walls.lo[ax] : walls.hi[ax]) - mid[ax];
+      s.row(ax) -= fn * wall_normal(wall)[ax] * xc.transpose();
+    }
+    return s / volume();
   }
   // Traction across the cell faces: sum of the forces of the pairs whose branch crosses the
   // periodic boundary, sigma = (1/V) sum f (x) (h c), c = signed number of faces crossed.
@@ -437,6 +467,13 @@ Mat3 Scene::boundary_stress() const {
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) s(r, c) = tot[3 * r + c];
   return s / volume();
+}
+
+Vec3 Scene::wall_stress() const {
+  Vec3 s = Vec3::Zero();
+  for (int k = 0; k < 3; ++k)
+    s[k] = 0.5 * (walls.force[2 * k] + walls.force[2 * k + 1]) / walls.area(k);
+  return s;
 }
 
 Energy Scene::energies() const {

@@ -68,7 +68,8 @@ class Scene {
 
   // Diagnostics (compression positive stresses, (3,3) row-major).
   Mat3 love_stress(int part) const;  // part: 0 all, 1 contact, 2 capillary
-  Mat3 boundary_stress() const;      // walls: wall forces / areas; periodic: traction on faces
+  Mat3 boundary_stress() const;      // walls: mean-stress theorem; periodic: face tractions
+  Vec3 wall_stress() const;          // mean normal wall force / face area per axis
   double volume() const { return periodic ? cell.volume() : walls.volume(); }
   Energy energies() const;           // kinetic and elastic parts filled in from the state
   double critical_timestep() const;  // Gershgorin bound from the current contacts (inf if none)
@@ -83,6 +84,7 @@ class Scene {
   Mat3 h_at_build_ = Mat3::Identity();
   Vec3 lo_at_build_ = Vec3::Zero(), hi_at_build_ = Vec3::Zero();
   double max_cut_ = 0;
+  std::vector<double> damp_force_, damp_torque_;  // (N,3), kept only when tracking energy
   Mat3 stress_now_ = Mat3::Zero();  // Love stress of the last force evaluation (when needed)
 
   bool needs_rebuild() const;
