@@ -1,0 +1,106 @@
+// Common result type and small numerical helpers shared by the capillary bridge laws.
+//
+// Conventions (see docs/physics.md): SI units, angles in radians, gap D = |x2 - x1| - R1 - R2
+// (negative = overlap), force attractive and >= 0, suction s = u_a - u_w [Pa].
+#pragma once
+
+#include <cmath>
+#include <limits>
+
+namespace wetdem::capillary {
+
+inline constexpr double kPi = 3.14159265358979323846;
+
+// Result of one bridge evaluation. Lengths [m], areas [m^2], volume [m^3], force [N],
+// angles [rad]. nn11 / nn33 are the liquid-gas integrals int n1 n1 dS and int n3 n3 dS in the
+// bridge frame (e3 along the centre line), physics-reference section 1.4 / 7. Fields a law does
+// not model are NaN (documented per law); past rupture exists = false and force = volume = 0.
+struct Bridge {
+  double force = 0.0;
+  double volume = 0.0;
+  double filling1 = 0.0;
+  double filling2 = 0.0;
+  double neck = 0.0;
+  double wetted1 = 0.0;
+  double wetted2 = 0.0;
+  double area_lg = 0.0;
+  double nn11 = 0.0;
+  double nn33 = 0.0;
+  double rupture = 0.0;
+  bool exists = false;
+};
+
+// 1 - cos(x) without cancellation.
+inline double one_minus_cos(double x) {
+  const double h = std::sin(0.5 * x);
+  return 2.0 * h * h;
+}
+
+// Wetted area of a spherical cap of filling angle d on a sphere of radius r.
+inline double cap_area(double r, double d) { return 2.0 * kPi * r * r * one_minus_cos(d); }
+
+// Volume of the spherical cap of filling angle d: (pi/3) r^3 (1 - cos d)^2 (2 + cos d).
+inline double cap_volume(double r, double d) {
+  const double omc = one_minus_cos(d);
+  return kPi / 3.0 * r * r * r * omc * omc * (2.0 + std::cos(d));
+}
+
+// Brent's root finder (Brent 1973, "zeroin"); f(a), f(b) must bracket a root. No allocation.
+template <class F>
+double brent_root(F&& f, double a, double b, double fa, double fb, double xtol, int maxit = 200) {
+  if (fa == 0.0) return a;
+  if (fb == 0.0) return b;
+  double c = a, fc = fa, d = b - a, e = d;
+  for (int it = 0; it < maxit; ++it) {
+    if ((fb > 0.0) == (fc > 0.0)) {
+      c = a;
+      fc = fa;
+      d = e = b - a;
+    }
+    if (std::fabs(fc) < std::fabs(fb)) {
+      a = b;
+      b = c;
+      c = a;
+      fa = fb;
+      fb = fc;
+      fc = fa;
+    }
+    const double tol = 2.0 * std::numeric_limits<double>::epsilon() * std::fabs(b) + 0.5 * xtol;
+    const double m = 0.5 * (c - b);
+    if (std::fabs(m) <= tol || fb == 0.0) return b;
+    if (std::fabs(e) >= tol && std::fabs(fa) > std::fabs(fb)) {
+      double p, q, r;
+      const double s = fb / fa;
+      if (a == c) {
+        p = 2.0 * m * s;
+        q = 1.0 - s;
+      } else {
+        q = fa / fc;
+        r = fb / fc;
+        p = s * (2.0 * m * q * (q - r) - (b - a) * (r - 1.0));
+        q = (q - 1.0) * (r - 1.0) * (s - 1.0);
+      }
+      if (p > 0.0)
+        q = -q;
+      else
+        p = -p;
+      if (2.0 * p < std::fmin(3.0 * m * q - std::fabs(tol * q), std::fabs(e * q))) {
+        e = d;
+        d = p / q;
+      } else {
+        d = m;
+        e = d;
+      }
+    } else {
+      d = m;
+      e = d;
+    }
+    a = b;
+    fa = fb;
+    b += (std::fabs(d) > tol) ? d : (m > 0.0 ? tol : -tol);
+    fb = f(b);
+  }
+  return b;
+}
+
+}  // namespace wetdem::capillary
