@@ -9,6 +9,9 @@
 #include <vector>
 
 #include "exports.hpp"
+#include "wetdem/capillary/closed_form.hpp"
+#include "wetdem/capillary/table.hpp"
+#include "wetdem/capillary/toroidal.hpp"
 #include "wetdem/capillary/young_laplace.hpp"
 
 namespace py = pybind11;
@@ -86,9 +89,103 @@ py::dict profile_dict(const YLProfile& p) {
   return d;
 }
 
+// Binds a law whose parameters are (gamma, theta) per element.
+template <class Law>
+void def_gt(py::module_& m, const char* name, bool dynamic, const char* doc) {
+  m.def(
+      name,
+      [dynamic](Arr r1, Arr r2, Arr gap, Arr control, Arr gamma, Arr theta) {
+        const double *pg = gamma.data(), *pt = theta.data();
+        return run(
+            r1, r2, gap, control, [=](std::int64_t i) { return Law{pg[i], pt[i]}; }, dynamic);
+      },
+      doc);
+}
+
 }  // namespace
 
 void export_capillary(py::module_& m) {
+  def_gt<Toroidal>(m, "toroidal", true, "Toroidal law on flat arrays (r1, r2, gap, s, gamma, theta).");
+  def_gt<Willett>(m, "willett", false, "Willett full fit (r1, r2, gap, V, gamma, theta).");
+  def_gt<WillettSimple>(m, "willett_simple", false, "Willett simple form (r1, r2, gap, V, gamma, theta).");
+  def_gt<Rabinovich>(m, "rabinovich", false, "Rabinovich 2005 (r1, r2, gap, V, gamma, theta).");
+  def_gt<Soulie>(m, "soulie", false, "Soulie 2006 (r1, r2, gap, V, gamma, theta).");
+  m.def(
+      "richefeu",
+      [](Arr r1, Arr r2, Arr gap, Arr v, Arr gamma, Arr theta, double c) {
+        const double *pg = gamma.data(), *pt = theta.data();
+        return run(
+            r1, r2, gap, v, [=](std::int64_t i) { return Richefeu{pg[i], pt[i], c}; }, false);
+      },
+      "Richefeu 2008 exponential law (r1, r2, gap, V, gamma, theta, c).");
+  m.def(
+      "constant",
+      [](Arr r1, Arr r2, Arr gap, Arr v, double f0, double dmax) {
+        return run(
+            r1, r2, gap, v, [=](std::int64_t) { return ConstantForce{f0, dmax}; }, false);
+      },
+      "Constant force f0 within delta_max (r1, r2, gap, V, f0, delta_max).");
+  py::class_<YLTableData>(m, "YLTable", "Dimensionless exact-solution table for one contact angle.")
+      .def(py::init([](double theta, int nu, int nr, int ne, double umin, double umax,
+                       double rmax) {
+             py::gil_scoped_release release;
+             return new YLTableData(theta, nu, nr, ne, umin, umax, rmax);
+           }),
+           py::arg("theta"), py::arg("nu"), py::arg("nr"), py::arg("ne"), py::arg("u_min"),
+           py::arg("u_max"), py::arg("r_max"))
+      .def(py::init([](double theta, int nu, int nr, int ne, double umin, double umax,
+                       double rmax, Arr values, Arr log_rupture) {
+             std::vector<double> v(values.data(), values.data() + values.size());
+             std::vector<double> r(log_rupture.data(), log_rupture.data() + log_rupture.size());
+             return new YLTableData(theta, nu, nr, ne, umin, umax, rmax, std::move(v),
+                                    std::move(r));
+           }),
+           py::arg("theta"), py::arg("nu"), py::arg("nr"), py::arg("ne"), py::arg("u_min"),
+           py::arg("u_max"), py::arg("r_max"), py::arg("values"), py::arg("log_rupture"))
+      .def_property_readonly("theta", &YLTableData::theta)
+      .def_property_readonly("shape", [](const YLTableData& t) {
+        return py::make_tuple(t.nu(), t.nr(), t.ne(), int(YLTableData::kQ));
+      })
+      .def_property_readonly("domain", [](const YLTableData& t) {
+        return py::make_tuple(t.u_min(), t.u_max(), t.r_max());
+      })
+      .def_property_readonly("failures", &YLTableData::failures)
+      .def_property_readonly("values", [](const YLTableData& t) {
+        return py::array_t<double>(t.values().size(), t.values().data());
+      })
+      .def_property_readonly("log_rupture", [](const YLTableData& t) {
+        return py::array_t<double>(t.log_rupture().size(), t.log_rupture().data());
+      })
+      .def(
+          "evaluate",
+          [](const YLTableData& t, Arr r1, Arr r2, Arr gap, Arr s, Arr gamma) {
+            const double* pg = gamma.data();
+            const YLTableData* tp = &t;
+            return run(
+                r1, r2, gap, s, [=](std::int64_t i) { return YoungLaplaceTable{pg[i], tp}; },
+                false);
+          },
+          "Interpolated law on flat arrays (r1, r2, gap, suction, gamma).");
+  m.def(
+      "torus_profile",
+      [](double u, double a, double b, double theta, double d1) {
+        const TorusProfile p = torus_profile(u, a, b, theta, d1);
+        py::dict d;
+        d["valid"] = p.valid;
+        d["gap"] = p.gap;
+        d["volume"] = p.volume;
+        d["force"] = p.force;
+        d["delta1"] = p.delta1;
+        d["delta2"] = p.delta2;
+        d["neck"] = p.neck;
+        d["r_ext"] = p.r_ext;
+        d["r_int"] = p.r_int;
+        d["area_lg"] = p.area_lg;
+        d["nn11"] = p.nn11;
+        d["nn33"] = p.nn33;
+        return d;
+      },
+      "Dimensionless toroid for filling angle d1 on sphere a (lengths / L, u = s L / gamma).");
   m.def(
       "young_laplace",
       [](Arr r1, Arr r2, Arr gap, Arr s, Arr gamma, Arr theta) {

@@ -122,10 +122,13 @@ double solve_delta2(double u, double b, double theta, double f) {
   return brent_root(g, 0.0, hi, -f, ghi, 0.0);
 }
 
-double gap_of(const YLFamily& fam, double d) {
-  const YLProfile p = yl_profile(fam.u, fam.a, fam.b, fam.theta, d);
-  return p.valid ? p.gap : -std::numeric_limits<double>::infinity();
-}
+struct GapOf {
+  double u, a, b, theta;
+  double operator()(double d) const {
+    const YLProfile p = yl_profile(u, a, b, theta, d);
+    return p.valid ? p.gap : -std::numeric_limits<double>::infinity();
+  }
+};
 
 }  // namespace
 
@@ -169,75 +172,15 @@ bool yl_family(double u, double a, double b, double theta, YLFamily& fam) {
   fam.theta = theta;
   if (!(u >= 0.0) || !(a > 0.0) || !(b > 0.0) || !(theta >= 0.0) || !(theta < 0.5 * kPi))
     return false;
-  constexpr int N = YLFamily::kGrid;
-  const double dmin = 1e-5, dmax = kPi - 2.0 * theta - 1e-9;
-  double best = -std::numeric_limits<double>::infinity();
-  for (int i = 0; i < N; ++i) {
-    fam.delta[i] = dmin * std::pow(dmax / dmin, double(i) / (N - 1));
-    const YLProfile p = yl_profile(u, a, b, theta, fam.delta[i]);
-    fam.valid[i] = p.valid;
-    fam.gap[i] = p.valid ? p.gap : -std::numeric_limits<double>::infinity();
-    if (p.valid && p.gap > best) {
-      best = p.gap;
-      fam.fold_index = i;
-    }
-  }
-  const int i = fam.fold_index;
-  if (i <= 0 || i >= N - 1 || !fam.valid[i - 1] || !fam.valid[i + 1]) return false;
-  // Golden-section maximisation of D(delta1) on [delta[i-1], delta[i+1]].
-  const double gr = 0.5 * (std::sqrt(5.0) - 1.0);
-  double lo = fam.delta[i - 1], hi = fam.delta[i + 1];
-  double x1 = hi - gr * (hi - lo), x2 = lo + gr * (hi - lo);
-  double f1 = gap_of(fam, x1), f2 = gap_of(fam, x2);
-  for (int it = 0; it < 200 && (hi - lo) > 1e-14 * hi; ++it) {
-    if (f1 < f2) {
-      lo = x1;
-      x1 = x2;
-      f1 = f2;
-      x2 = lo + gr * (hi - lo);
-      f2 = gap_of(fam, x2);
-    } else {
-      hi = x2;
-      x2 = x1;
-      f2 = f1;
-      x1 = hi - gr * (hi - lo);
-      f1 = gap_of(fam, x1);
-    }
-  }
-  fam.fold_delta = (f1 > f2) ? x1 : x2;
-  fam.rupture = std::max(f1, f2);
-  fam.ok = std::isfinite(fam.rupture) && fam.rupture > 0.0;
-  return fam.ok;
+  return family_scan(fam, theta, GapOf{u, a, b, theta});
 }
 
 double yl_stable_delta(const YLFamily& fam, double g) {
-  if (!fam.ok || !(g <= fam.rupture)) return kNaN;
-  if (g == fam.rupture) return fam.fold_delta;
-  auto fn = [&](double d) { return gap_of(fam, d) - g; };
-  double lo = fam.fold_delta, flo = fam.rupture - g;
-  for (int j = fam.fold_index + 1; j < YLFamily::kGrid; ++j) {
-    if (!fam.valid[j]) return kNaN;
-    if (fam.delta[j] <= lo) continue;
-    if (fam.gap[j] < g) return brent_root(fn, lo, fam.delta[j], flo, fam.gap[j] - g, 0.0);
-    lo = fam.delta[j];
-    flo = fam.gap[j] - g;
-  }
-  return kNaN;
+  return family_stable(fam, g, GapOf{fam.u, fam.a, fam.b, fam.theta});
 }
 
 double yl_unstable_delta(const YLFamily& fam, double g) {
-  if (!fam.ok || !(g <= fam.rupture) || !(g > 0.0)) return kNaN;
-  if (g == fam.rupture) return fam.fold_delta;
-  auto fn = [&](double d) { return gap_of(fam, d) - g; };
-  double hi = fam.fold_delta, fhi = fam.rupture - g;
-  for (int j = fam.fold_index; j >= 0; --j) {
-    if (!fam.valid[j]) return kNaN;
-    if (fam.delta[j] >= hi) continue;
-    if (fam.gap[j] < g) return brent_root(fn, fam.delta[j], hi, fam.gap[j] - g, fhi, 0.0);
-    hi = fam.delta[j];
-    fhi = fam.gap[j] - g;
-  }
-  return kNaN;
+  return family_unstable(fam, g, GapOf{fam.u, fam.a, fam.b, fam.theta});
 }
 
 Bridge yl_to_bridge(const YLProfile& p, double L, double gamma, double ra, double rb,

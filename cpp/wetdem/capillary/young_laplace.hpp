@@ -21,6 +21,7 @@
 #pragma once
 
 #include "wetdem/capillary/bridge.hpp"
+#include "wetdem/capillary/family.hpp"
 
 namespace wetdem::capillary {
 
@@ -39,16 +40,8 @@ struct YLProfile {
 YLProfile yl_profile(double u, double a, double b, double theta, double delta1);
 
 // The family at fixed (u, a, b, theta): a geometric grid of delta1 and the fold (rupture).
-struct YLFamily {
-  static constexpr int kGrid = 64;
+struct YLFamily : Family {
   double u = 0.0, a = 0.0, b = 0.0, theta = 0.0;
-  double delta[kGrid] = {};
-  double gap[kGrid] = {};
-  bool valid[kGrid] = {};
-  int fold_index = -1;
-  double fold_delta = 0.0;
-  double rupture = 0.0;  // largest gap with a solution, units of L
-  bool ok = false;
 };
 
 // Fills fam (no allocation). Returns fam.ok.
