@@ -1,1 +1,429 @@
-"""Capillary bridge laws (filled in by the capillary-laws work)."""
+r"""Capillary bridge laws between two spheres (pendular regime).
+
+Every law is a C++ evaluator (``cpp/wetdem/capillary/``) called here through vectorised,
+GIL-free loops. Conventions: SI units, angles in radians, ``distance`` is the gap
+:math:`D = |x_2 - x_1| - R_1 - R_2` (negative = overlap, evaluated as :math:`D = 0`), suction
+:math:`s = u_a - u_w \ge 0`, forces attractive and :math:`\ge 0`. Past the rupture distance a
+bridge does not exist: ``force`` and ``volume`` are 0 and ``exists`` is False.
+
+Laws (see :func:`laws` for validity ranges and control modes):
+
+``young_laplace``
+    Exact axisymmetric Young-Laplace bridge at imposed suction,
+
+    .. math:: \frac{s}{\gamma} = \frac{y''}{(1+y'^2)^{3/2}} - \frac{1}{y\,(1+y'^2)^{1/2}},
+              \qquad F = 2\pi\gamma y_0 + \pi s y_0^2 ,
+
+    contact lines at filling angles :math:`\delta_1, \delta_2` with contact angle
+    :math:`\theta`; of the two solutions at a given gap the one of least grand potential
+    :math:`\Omega = \gamma A_{lg} - \gamma\cos\theta (A_{sl,1} + A_{sl,2}) + s V`
+    (the large-volume one) is returned; rupture = largest gap with a solution. Slow
+    (~0.1-2 ms per bridge).
+``young_laplace_table``
+    The same, interpolated in per-contact-angle tables of the exact solution built on first
+    use (``resolution="coarse" | "default" | "fine"``); falls back to the exact solver
+    outside the table domain.
+``toroidal``
+    Circular meridian of radius :math:`r_1` and neck radius :math:`r_2` (Fisher 1926,
+    Lian et al. 1993, seed 004): :math:`s = \gamma (1/r_1 - 1/r_2)`,
+    :math:`F = 2\pi\gamma r_2 + \pi s r_2^2`, volume of the torus section minus the caps.
+``willett``
+    Willett et al. 2000 appendix fit,
+    :math:`\ln F^* = f_1 - f_2 \exp(f_3 \ln S^+ + f_4 \ln^2 S^+)`,
+    :math:`F = 2\pi R\gamma F^*`, :math:`S^+ = (D/2)/\sqrt{V/R}`,
+    :math:`R = 2R_1R_2/(R_1+R_2)`, :math:`f_i` polynomials in :math:`\ln(V/R^3)` and
+    :math:`\theta`. Rupture: Willett eq. 15,
+    :math:`D_{rup} = R (1+\theta/2)(V^{*1/3} + 0.1 V^{*2/3})`.
+``willett_simple``
+    :math:`F = 2\pi R\gamma\cos\theta / (1 + 2.1 S^+ + 10 S^{+2})`; rupture Willett eq. 15.
+``rabinovich``
+    Rabinovich et al. 2005,
+    :math:`F = 2\pi R\gamma\cos\theta / (1 + D/(2 d_{sp})) + 2\pi R\gamma\sin\alpha\sin(\theta+\alpha)`,
+    :math:`d_{sp} = (D/2)(-1 + \sqrt{1 + 2V/(\pi R D^2)})`, :math:`\alpha^2 = 2 d_{sp}/R`
+    (continuous :math:`D \to 0^+` limit at contact). Rupture: Lian 1993,
+    :math:`D_{rup} = (1+\theta/2) V^{1/3}`.
+``soulie``
+    Soulié et al. 2006, :math:`F = \pi\gamma\sqrt{R_1R_2}\,[c + \exp(a D/R_2 + b)]`,
+    :math:`a = -1.1 V^{*-0.53}`, :math:`b = (-0.148\ln V^* - 0.96)\theta^2 - 0.0082\ln V^* + 0.48`,
+    :math:`c = 0.0018\ln V^* + 0.078`, :math:`V^* = V/R_2^3`, :math:`R_2` the larger radius.
+    Rupture: Lian 1993.
+``richefeu``
+    Richefeu et al. 2008 (seed 002), :math:`F = 2\pi\gamma\cos\theta\sqrt{R_1R_2}\exp(-D/\lambda)`,
+    :math:`\lambda = c\, r^{-1/2} \sqrt{V/R'}`, :math:`r = R_{max}/R_{min}`,
+    :math:`R' = 2R_1R_2/(R_1+R_2)`, ``decay_constant`` :math:`c` = 0.9 by default.
+    Rupture: Lian 1993.
+``constant``
+    Seed 002's constant force: :math:`F = f_0` for :math:`D \le \delta_{max}`; needs
+    ``force=`` (:math:`f_0` [N]) and ``max_distance=`` (:math:`\delta_{max}` [m]); ``volume``
+    is optional and only passed through.
+
+For volume laws the filling angles come from the Derjaguin volume balance
+:math:`V = \pi x^2 D + \pi x^4/(2R)`, :math:`\delta_i = \arcsin(x/R_i)`; their
+``neck_radius``, ``liquid_gas_area``, ``lg_nn11``, ``lg_nn33`` are NaN.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import threading
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from . import _core
+
+_cc = _core.capillary
+
+__all__ = ["evaluate", "laws", "get_table", "set_cache_dir", "RESOLUTIONS", "TABLE_DOMAIN"]
+
+#: Table grid sizes (n_ln_u, n_ln_r, n_eta) per resolution.
+RESOLUTIONS = {"coarse": (25, 8, 12), "default": (49, 14, 20), "fine": (73, 20, 28)}
+#: Table domain: u = s (R1+R2)/(2 gamma) in [u_min, u_max], radius ratio <= r_max.
+TABLE_DOMAIN = {"u_min": 1e-2, "u_max": 1e4, "r_max": 20.0}
+_TABLE_FORMAT = 1  # bump when the table layout or the solver changes
+
+_SUCTION_VALIDITY = {
+    "dimensionless_suction": (1e-2, 1e4),  # s (R1 + R2) / (2 gamma)
+    "radius_ratio": (1.0, 20.0),
+    "contact_angle": (0.0, np.radians(60.0)),
+}
+_VOLUME_VALIDITY = {
+    # V / R^3, R = 2 R1 R2 / (R1 + R2); Willett et al. 2000 (recalled, physics-reference 3.2)
+    "dimensionless_volume": (1e-5, 0.1),
+    "radius_ratio": (1.0, 4.0),
+    "contact_angle": (0.0, np.radians(50.0)),
+}
+
+_LAWS = {
+    "young_laplace": {
+        "control": "suction",
+        "rupture": "exact (fold of the constant-suction family)",
+        "validity": _SUCTION_VALIDITY,
+        "description": "exact Young-Laplace solution, least grand potential branch",
+    },
+    "young_laplace_table": {
+        "control": "suction",
+        "rupture": "tabulated exact rupture distance",
+        "validity": _SUCTION_VALIDITY,
+        "description": "interpolated tables of the exact solution (falls back to the exact "
+        "solver outside the table domain)",
+    },
+    "toroidal": {
+        "control": "suction",
+        "rupture": "fold of the toroidal family",
+        "validity": _SUCTION_VALIDITY,
+        "description": "circular meridian (Fisher 1926, Lian 1993, seed 004), gorge force",
+    },
+    "willett": {
+        "control": "volume",
+        "rupture": "Willett et al. 2000 eq. 15",
+        "validity": _VOLUME_VALIDITY,
+        "description": "Willett et al. 2000 full (appendix) fit",
+    },
+    "willett_simple": {
+        "control": "volume",
+        "rupture": "Willett et al. 2000 eq. 15",
+        "validity": {**_VOLUME_VALIDITY, "dimensionless_volume": (1e-5, 1e-2)},
+        "description": "Willett et al. 2000 simple form 1/(1 + 2.1 S+ + 10 S+^2)",
+    },
+    "rabinovich": {
+        "control": "volume",
+        "rupture": "Lian et al. 1993 (1 + theta/2) V^(1/3)",
+        "validity": {**_VOLUME_VALIDITY, "dimensionless_volume": (1e-5, 1e-2)},
+        "description": "Rabinovich et al. 2005 with the contact-line term",
+    },
+    "soulie": {
+        "control": "volume",
+        "rupture": "Lian et al. 1993 (1 + theta/2) V^(1/3)",
+        "validity": _VOLUME_VALIDITY,
+        "description": "Soulie et al. 2006 exponential fit (natural log)",
+    },
+    "richefeu": {
+        "control": "volume",
+        "rupture": "Lian et al. 1993 (1 + theta/2) V^(1/3)",
+        "validity": {**_VOLUME_VALIDITY, "radius_ratio": (1.0, 10.0)},
+        "description": "Richefeu et al. 2008 exponential law, decay_constant c = 0.9",
+    },
+    "constant": {
+        "control": "none",
+        "rupture": "max_distance",
+        "validity": {},
+        "description": "constant force f0 for D <= max_distance (seed 002); volume optional",
+    },
+}
+
+_WARNED: set[str] = set()
+_TABLES: dict = {}
+_TABLE_BUILD_SECONDS: dict = {}
+_LOCK = threading.Lock()
+_CACHE_DIR: Path | None = (
+    Path(os.environ["WETDEM_CACHE_DIR"]) if os.environ.get("WETDEM_CACHE_DIR") else None
+)
+
+
+def laws() -> dict:
+    """The available laws.
+
+    Returns
+    -------
+    dict
+        ``{name: {"control": "suction" | "volume" | "none", "rupture": str,
+        "validity": {quantity: (low, high)}, "description": str}}``. Validity quantities:
+        ``dimensionless_suction`` = s (R1+R2)/(2 gamma), ``dimensionless_volume`` = V/R^3 with
+        R = 2 R1 R2/(R1+R2), ``radius_ratio`` = R_max/R_min, ``contact_angle`` [rad].
+        Outside its range a law warns once (``UserWarning``) and still evaluates.
+    """
+    return {k: {**v, "validity": dict(v["validity"])} for k, v in _LAWS.items()}
+
+
+def set_cache_dir(path: str | os.PathLike | None) -> None:
+    """Enable (path) or disable (None) the on-disk cache of the interpolation tables.
+
+    Files are named by a hash of the wetdem version, table format, grid and contact angle.
+    The environment variable ``WETDEM_CACHE_DIR`` sets it at import.
+    """
+    global _CACHE_DIR
+    _CACHE_DIR = None if path is None else Path(path)
+
+
+def _table_key(theta: float, resolution: str) -> str:
+    spec = (
+        _core.__version__,
+        _TABLE_FORMAT,
+        RESOLUTIONS[resolution],
+        tuple(sorted(TABLE_DOMAIN.items())),
+        float(theta).hex(),
+    )
+    return hashlib.sha256(repr(spec).encode()).hexdigest()[:20]
+
+
+def get_table(contact_angle: float = 0.0, resolution: str = "default"):
+    """The exact-solution table for one contact angle [rad], built on first use and cached.
+
+    Building takes ~0.1-2 s (2 cores; see benchmarks/CAPILLARY_RESULTS.md). Returns the
+    compiled ``YLTable`` (read-only).
+    """
+    if resolution not in RESOLUTIONS:
+        raise ValueError(f"resolution must be one of {sorted(RESOLUTIONS)}, got {resolution!r}")
+    theta = float(contact_angle)
+    key = (resolution, theta)
+    with _LOCK:
+        tab = _TABLES.get(key)
+        if tab is not None:
+            return tab
+        nu, nr, ne = RESOLUTIONS[resolution]
+        dom = (TABLE_DOMAIN["u_min"], TABLE_DOMAIN["u_max"], TABLE_DOMAIN["r_max"])
+        path = None
+        if _CACHE_DIR is not None:
+            path = _CACHE_DIR / f"yl_table_{_table_key(theta, resolution)}.npz"
+            if path.exists():
+                try:
+                    with np.load(path) as z:
+                        tab = _cc.YLTable(theta, nu, nr, ne, *dom, z["values"], z["log_rupture"])
+                except Exception:  # corrupt or stale file: rebuild
+                    tab = None
+        if tab is None:
+            t0 = time.perf_counter()
+            tab = _cc.YLTable(theta, nu, nr, ne, *dom)
+            _TABLE_BUILD_SECONDS[key] = time.perf_counter() - t0
+            if tab.failures:
+                warnings.warn(
+                    f"young_laplace_table: {tab.failures} table nodes failed for theta={theta}",
+                    stacklevel=3,
+                )
+            if path is not None:
+                path.parent.mkdir(parents=True, exist_ok=True)
+                tmp = path.with_suffix(f".{os.getpid()}.tmp.npz")
+                np.savez(tmp, values=tab.values, log_rupture=tab.log_rupture)
+                os.replace(tmp, path)
+        _TABLES[key] = tab
+        return tab
+
+
+def _as_float(name: str, x) -> np.ndarray:
+    try:
+        a = np.asarray(x, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be a real number or array") from exc
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be finite (got NaN or inf)")
+    return a
+
+
+def _warn_once(law: str, msg: str) -> None:
+    if law not in _WARNED:
+        _WARNED.add(law)
+        warnings.warn(f"capillary law {law!r}: {msg}", UserWarning, stacklevel=4)
+
+
+def _check_validity(law, r1, r2, control, gamma, theta) -> None:
+    val = _LAWS[law]["validity"]
+    if not val:
+        return
+    ratio = np.maximum(r1, r2) / np.minimum(r1, r2)
+    checks = {"radius_ratio": ratio, "contact_angle": theta}
+    if "dimensionless_suction" in val:
+        checks["dimensionless_suction"] = control * 0.5 * (r1 + r2) / gamma
+    if "dimensionless_volume" in val:
+        reff = 2 * r1 * r2 / (r1 + r2)
+        checks["dimensionless_volume"] = control / reff**3
+    bad = []
+    for q, x in checks.items():
+        lo, hi = val[q]
+        if np.any(x < lo * (1 - 1e-12)) or np.any(x > hi * (1 + 1e-12)):
+            bad.append(f"{q} outside [{lo:.3g}, {hi:.3g}]")
+    if bad:
+        extra = (
+            " (exact solver used there)" if law == "young_laplace_table" else " (results may be "
+            "inaccurate)"
+        )
+        _warn_once(law, "evaluated outside its validity range: " + "; ".join(bad) + extra)
+
+
+def evaluate(
+    law: str,
+    r1,
+    r2,
+    distance,
+    *,
+    suction=None,
+    volume=None,
+    surface_tension=0.0728,
+    contact_angle=0.0,
+    force=None,
+    max_distance=None,
+    resolution=None,
+    decay_constant=None,
+) -> dict:
+    r"""Evaluate a capillary bridge law, vectorised.
+
+    Parameters
+    ----------
+    law : str
+        One of :func:`laws` (``"young_laplace"``, ``"young_laplace_table"``, ``"toroidal"``,
+        ``"willett"``, ``"willett_simple"``, ``"rabinovich"``, ``"soulie"``, ``"richefeu"``,
+        ``"constant"``).
+    r1, r2 : array_like [m]
+        Sphere radii (> 0).
+    distance : array_like [m]
+        Gap :math:`D` between the sphere surfaces (negative = overlap, treated as 0).
+    suction : array_like [Pa], keyword
+        Suction :math:`s \ge 0`, required by suction laws, forbidden for volume laws.
+    volume : array_like [m^3], keyword
+        Liquid volume (> 0), required by volume laws, forbidden for suction laws, optional
+        (>= 0, passed through) for ``"constant"``.
+    surface_tension : array_like [N/m], default 0.0728 (water, 20 °C)
+    contact_angle : array_like [rad], default 0, in [0, pi/2)
+    force : float [N], keyword
+        :math:`f_0` of the ``"constant"`` law (required there only).
+    max_distance : float [m], keyword
+        :math:`\delta_{max}` of the ``"constant"`` law (required there only).
+    resolution : {"coarse", "default", "fine"}
+        Table resolution of ``"young_laplace_table"`` (only there).
+    decay_constant : float
+        :math:`c` of the ``"richefeu"`` law (default 0.9; only there).
+
+    All arrays broadcast together; every output has the broadcast shape.
+
+    Returns
+    -------
+    dict of numpy.ndarray
+        ``force`` [N] (attractive, >= 0), ``volume`` [m^3], ``filling_angle1``,
+        ``filling_angle2`` [rad], ``neck_radius`` [m], ``wetted_area1``, ``wetted_area2``
+        [m^2], ``liquid_gas_area`` [m^2], ``lg_nn11``, ``lg_nn33`` [m^2] (liquid-gas
+        :math:`\int n_1 n_1 dS`, :math:`\int n_3 n_3 dS`, axis 3 along the centre line),
+        ``rupture_distance`` [m], ``exists`` (bool). Past rupture force = volume = 0.
+
+    Raises
+    ------
+    ValueError
+        Unknown law, non-positive radii, NaN/inf inputs, negative suction, contact angle
+        outside [0, pi/2), wrong or missing control, missing/extra law parameters.
+    """
+    if not isinstance(law, str) or law not in _LAWS:
+        raise ValueError(f"law must be one of {sorted(_LAWS)}, got {law!r}")
+    info = _LAWS[law]
+    r1a, r2a = _as_float("r1", r1), _as_float("r2", r2)
+    if np.any(r1a <= 0):
+        raise ValueError("r1 must be > 0")
+    if np.any(r2a <= 0):
+        raise ValueError("r2 must be > 0")
+    dist = _as_float("distance", distance)
+    gamma = _as_float("surface_tension", surface_tension)
+    if np.any(gamma <= 0):
+        raise ValueError("surface_tension must be > 0")
+    theta = _as_float("contact_angle", contact_angle)
+    if np.any(theta < 0) or np.any(theta >= np.pi / 2):
+        raise ValueError("contact_angle must be in [0, pi/2) radians")
+    if law != "constant" and (force is not None or max_distance is not None):
+        raise ValueError("force / max_distance are parameters of the 'constant' law only")
+    if law != "young_laplace_table" and resolution is not None:
+        raise ValueError("resolution is a parameter of 'young_laplace_table' only")
+    if law != "richefeu" and decay_constant is not None:
+        raise ValueError("decay_constant is a parameter of 'richefeu' only")
+
+    mode = info["control"]
+    if mode == "suction":
+        if volume is not None:
+            raise ValueError(f"volume cannot be given to the suction-controlled law {law!r}")
+        if suction is None:
+            raise ValueError(f"suction is required by the suction-controlled law {law!r}")
+        control = _as_float("suction", suction)
+        if np.any(control < 0):
+            raise ValueError("suction must be >= 0 (s = u_a - u_w)")
+    else:
+        if suction is not None:
+            raise ValueError(f"suction cannot be given to the volume-controlled law {law!r}")
+        if volume is None and mode == "volume":
+            raise ValueError(f"volume is required by the volume-controlled law {law!r}")
+        control = _as_float("volume", 0.0 if volume is None else volume)
+        if mode == "volume" and np.any(control <= 0):
+            raise ValueError("volume must be > 0")
+        if np.any(control < 0):
+            raise ValueError("volume must be >= 0")
+
+    shape = np.broadcast_shapes(r1a.shape, r2a.shape, dist.shape, control.shape, gamma.shape,
+                                theta.shape)
+    flat = [np.ascontiguousarray(np.broadcast_to(x, shape), dtype=np.float64).ravel()
+            for x in (r1a, r2a, dist, control, gamma, theta)]
+    a, b, d, c, g, t = flat
+    _check_validity(law, a, b, c, g, t)
+
+    if law == "young_laplace":
+        out = _cc.young_laplace(a, b, d, c, g, t)
+    elif law == "young_laplace_table":
+        res = "default" if resolution is None else resolution
+        if res not in RESOLUTIONS:
+            raise ValueError(f"resolution must be one of {sorted(RESOLUTIONS)}, got {res!r}")
+        uniq = np.unique(t)
+        if uniq.size == 1:
+            out = get_table(float(uniq[0]), res).evaluate(a, b, d, c, g)
+        else:
+            out = None
+            for th in uniq:
+                m = t == th
+                part = get_table(float(th), res).evaluate(a[m], b[m], d[m], c[m], g[m])
+                if out is None:
+                    out = {k: np.empty(a.size, dtype=v.dtype) for k, v in part.items()}
+                for k, v in part.items():
+                    out[k][m] = v
+    elif law == "richefeu":
+        cst = 0.9 if decay_constant is None else float(decay_constant)
+        if not np.isfinite(cst) or cst <= 0:
+            raise ValueError("decay_constant must be a finite number > 0")
+        out = _cc.richefeu(a, b, d, c, g, t, cst)
+    elif law == "constant":
+        if force is None or max_distance is None:
+            raise ValueError("the 'constant' law needs force= [N] and max_distance= [m]")
+        f0, dmax = float(force), float(max_distance)
+        if not np.isfinite(f0) or f0 < 0:
+            raise ValueError("force must be finite and >= 0")
+        if not np.isfinite(dmax) or dmax < 0:
+            raise ValueError("max_distance must be finite and >= 0")
+        out = _cc.constant(a, b, d, c, f0, dmax)
+    else:
+        out = getattr(_cc, law)(a, b, d, c, g, t)
+    return {k: np.asarray(v).reshape(shape) for k, v in out.items()}
