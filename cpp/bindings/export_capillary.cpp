@@ -4,7 +4,9 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include <chrono>
 #include <cstdint>
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -89,6 +91,27 @@ py::dict profile_dict(const YLProfile& p) {
   return d;
 }
 
+// Single-thread evaluator cost (what an inlined DEM loop pays): reps passes over the arrays,
+// keeping only the force; returns (median ns per evaluation over passes, checksum).
+template <class Make>
+py::tuple kernel_cost(Arr r1, Arr r2, Arr gap, Arr control, Make make, int reps) {
+  const py::ssize_t n = r1.size();
+  const double *a = r1.data(), *b = r2.data(), *g = gap.data(), *c = control.data();
+  std::vector<double> ns;
+  double sum = 0.0;
+  {
+    py::gil_scoped_release release;
+    for (int r = 0; r < reps; ++r) {
+      const auto t0 = std::chrono::steady_clock::now();
+      for (py::ssize_t i = 0; i < n; ++i) sum += make(i).eval(a[i], b[i], g[i], c[i]).force;
+      const auto t1 = std::chrono::steady_clock::now();
+      ns.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count() / double(n));
+    }
+  }
+  std::sort(ns.begin(), ns.end());
+  return py::make_tuple(ns[ns.size() / 2], sum);
+}
+
 // Binds a law whose parameters are (gamma, theta) per element.
 template <class Law>
 void def_gt(py::module_& m, const char* name, bool dynamic, const char* doc) {
@@ -105,6 +128,28 @@ void def_gt(py::module_& m, const char* name, bool dynamic, const char* doc) {
 }  // namespace
 
 void export_capillary(py::module_& m) {
+  m.def(
+      "kernel_cost",
+      [](const std::string& law, Arr r1, Arr r2, Arr gap, Arr control, double gamma, double theta,
+         int reps, const YLTableData* table) -> py::tuple {
+        auto k = [&](auto make) { return kernel_cost(r1, r2, gap, control, make, reps); };
+        if (law == "young_laplace")
+          return k([=](std::int64_t) { return YoungLaplace{gamma, theta}; });
+        if (law == "young_laplace_table")
+          return k([=](std::int64_t) { return YoungLaplaceTable{gamma, table}; });
+        if (law == "toroidal") return k([=](std::int64_t) { return Toroidal{gamma, theta}; });
+        if (law == "willett") return k([=](std::int64_t) { return Willett{gamma, theta}; });
+        if (law == "willett_simple")
+          return k([=](std::int64_t) { return WillettSimple{gamma, theta}; });
+        if (law == "rabinovich") return k([=](std::int64_t) { return Rabinovich{gamma, theta}; });
+        if (law == "soulie") return k([=](std::int64_t) { return Soulie{gamma, theta}; });
+        if (law == "richefeu") return k([=](std::int64_t) { return Richefeu{gamma, theta, 0.9}; });
+        if (law == "constant") return k([=](std::int64_t) { return ConstantForce{1e-5, 1e-5}; });
+        throw std::invalid_argument("unknown law " + law);
+      },
+      py::arg("law"), py::arg("r1"), py::arg("r2"), py::arg("gap"), py::arg("control"),
+      py::arg("gamma"), py::arg("theta"), py::arg("reps") = 5, py::arg("table") = nullptr,
+      "Benchmark helper: median single-thread ns per eval() of a law (force only kept).");
   def_gt<Toroidal>(m, "toroidal", true, "Toroidal law on flat arrays (r1, r2, gap, s, gamma, theta).");
   def_gt<Willett>(m, "willett", false, "Willett full fit (r1, r2, gap, V, gamma, theta).");
   def_gt<WillettSimple>(m, "willett_simple", false, "Willett simple form (r1, r2, gap, V, gamma, theta).");

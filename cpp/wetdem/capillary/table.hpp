@@ -12,12 +12,50 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <vector>
 
 #include "wetdem/capillary/bridge.hpp"
 #include "wetdem/capillary/young_laplace.hpp"
 
 namespace wetdem::capillary {
+
+// out[i] = exp(in[i]) for |in| < 700, ~2 ulp, written so that the loop vectorises with plain
+// SSE2 (std::exp does not vectorise without -ffast-math): x = n ln2 + r, |r| <= ln2/2, degree-12
+// Taylor polynomial in r, 2^n assembled from the integer bits of the rounding shift.
+template <int N>
+inline void exp_fast(const double* in, double* out) {
+  constexpr double kLog2e = 1.4426950408889634, kLn2Hi = 6.93147180369123816490e-01,
+                   kLn2Lo = 1.90821492927058770002e-10;
+  constexpr double kShift = 6755399441055744.0;  // 1.5 * 2^52: t - kShift = round(x log2 e)
+  std::int64_t shift_bits;
+  std::memcpy(&shift_bits, &kShift, sizeof kShift);
+  for (int i = 0; i < N; ++i) {
+    const double t = in[i] * kLog2e + kShift;
+    const double n = t - kShift;
+    const double r = (in[i] - n * kLn2Hi) - n * kLn2Lo;
+    double p = 1.0 / 479001600.0;
+    p = p * r + 1.0 / 39916800.0;
+    p = p * r + 1.0 / 3628800.0;
+    p = p * r + 1.0 / 362880.0;
+    p = p * r + 1.0 / 40320.0;
+    p = p * r + 1.0 / 5040.0;
+    p = p * r + 1.0 / 720.0;
+    p = p * r + 1.0 / 120.0;
+    p = p * r + 1.0 / 24.0;
+    p = p * r + 1.0 / 6.0;
+    p = p * r + 0.5;
+    p = p * r + 1.0;
+    p = p * r + 1.0;
+    std::int64_t tb;
+    std::memcpy(&tb, &t, sizeof t);
+    const std::int64_t sb = (tb - shift_bits + 1023) << 52;
+    double scale;
+    std::memcpy(&scale, &sb, sizeof scale);
+    out[i] = p * scale;
+  }
+}
 
 class YLTableData {
  public:
@@ -45,15 +83,35 @@ class YLTableData {
   }
   // Dimensionless rupture gap D_rup / L.
   double rupture(double lu, double lr) const;
-  // Interpolated ln-quantities at (ln u, ln r, eta).
+  // Interpolated quantities (exp of the interpolated logs) at (ln u, ln r, eta). Accumulates in float from a float copy
+  // of the table (4-wide SIMD; ~1e-6 relative, far below the interpolation error).
   void lookup(double lu, double lr, double eta, double out[kQ]) const;
+
+  // Both in one pass sharing the (u, r) stencil: drup = D_rup / L; returns false (out untouched)
+  // when the dimensionless gap g exceeds it.
+  bool interpolate(double lu, double lr, double g, double& drup, double out[kQ]) const;
+
+  // 4-point Lagrange stencil on a uniform grid of n nodes; x in index units.
+  static void stencil(double x, int n, int& i0, double w[4]) {
+    int i = static_cast<int>(x) - 1;  // x >= 0 inside the domain; truncation = floor there
+    i = i < 0 ? 0 : (i > n - 4 ? n - 4 : i);
+    i0 = i;
+    const double t = x - i;
+    const double t1 = t - 1.0, t2 = t - 2.0, t3 = t - 3.0;
+    w[0] = -t1 * t2 * t3 / 6.0;
+    w[1] = t * t2 * t3 / 2.0;
+    w[2] = -t * t1 * t3 / 2.0;
+    w[3] = t * t1 * t2 / 6.0;
+  }
 
  private:
   double theta_, u_min_, u_max_, r_max_, lu0_, hu_, hr_, he_;
   int nu_, nr_, ne_, failures_ = 0;
   std::vector<double> values_;       // [iu][ir][ie][q]
   std::vector<double> log_rupture_;  // [iu][ir]
+  std::vector<float> fvalues_;       // float copy of values_ used by lookup()
   void set_steps();
+  void finish();
 };
 
 // Evaluator: interpolates the table of its contact angle; outside the table's (u, r) domain it
@@ -65,5 +123,108 @@ struct YoungLaplaceTable {
   Bridge eval(double r1, double r2, double gap, double suction) const;
   double rupture_distance(double r1, double r2, double suction) const;
 };
+
+inline double YLTableData::rupture(double lu, double lr) const {
+  int i0, j0;
+  double wu[4], wr[4];
+  stencil((lu - lu0_) / hu_, nu_, i0, wu);
+  stencil(lr / hr_, nr_, j0, wr);
+  double acc = 0.0;
+  for (int i = 0; i < 4; ++i) {
+    const double* row = &log_rupture_[static_cast<size_t>(i0 + i) * nr_ + j0];
+    acc += wu[i] * (wr[0] * row[0] + wr[1] * row[1] + wr[2] * row[2] + wr[3] * row[3]);
+  }
+  double e;
+  exp_fast<1>(&acc, &e);
+  return e;
+}
+
+inline void YLTableData::lookup(double lu, double lr, double eta, double out[kQ]) const {
+  int i0, j0, k0;
+  double wu[4], wr[4], we[4];
+  stencil((lu - lu0_) / hu_, nu_, i0, wu);
+  stencil(lr / hr_, nr_, j0, wr);
+  stencil(eta / he_, ne_, k0, we);
+  // For fixed (i, j) the 4 eta nodes x 8 quantities are 32 contiguous floats: accumulate the
+  // (u, r)-weighted blocks first (vectorises), then contract over eta.
+  float acc[4 * kQ] = {};
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) {
+      const float wij = static_cast<float>(wu[i] * wr[j]);
+      const float* base =
+          &fvalues_[((static_cast<size_t>(i0 + i) * nr_ + (j0 + j)) * ne_ + k0) * kQ];
+      for (int m = 0; m < 4 * kQ; ++m) acc[m] += wij * base[m];
+    }
+  double res[kQ];
+  for (int q = 0; q < kQ; ++q)
+    res[q] = we[0] * acc[q] + we[1] * acc[kQ + q] + we[2] * acc[2 * kQ + q] + we[3] * acc[3 * kQ + q];
+  exp_fast<kQ>(res, out);
+}
+
+inline bool YLTableData::interpolate(double lu, double lr, double g, double& drup,
+                                     double out[kQ]) const {
+  int i0, j0, k0;
+  double wu[4], wr[4], we[4];
+  stencil((lu - lu0_) / hu_, nu_, i0, wu);
+  stencil(lr / hr_, nr_, j0, wr);
+  double lrup = 0.0;
+  for (int i = 0; i < 4; ++i) {
+    const double* row = &log_rupture_[static_cast<size_t>(i0 + i) * nr_ + j0];
+    lrup += wu[i] * (wr[0] * row[0] + wr[1] * row[1] + wr[2] * row[2] + wr[3] * row[3]);
+  }
+  exp_fast<1>(&lrup, &drup);
+  if (!(g <= drup)) return false;
+  const double eta = std::sqrt(std::fmax(0.0, 1.0 - g / drup));
+  stencil(eta / he_, ne_, k0, we);
+  float acc[4 * kQ] = {};
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) {
+      const float wij = static_cast<float>(wu[i] * wr[j]);
+      const float* base =
+          &fvalues_[((static_cast<size_t>(i0 + i) * nr_ + (j0 + j)) * ne_ + k0) * kQ];
+      for (int m = 0; m < 4 * kQ; ++m) acc[m] += wij * base[m];
+    }
+  double res[kQ];
+  for (int q = 0; q < kQ; ++q)
+    res[q] = we[0] * acc[q] + we[1] * acc[kQ + q] + we[2] * acc[2 * kQ + q] + we[3] * acc[3 * kQ + q];
+  exp_fast<kQ>(res, out);
+  return true;
+}
+
+inline Bridge YoungLaplaceTable::eval(double r1, double r2, double gap, double suction) const {
+  const double L = 0.5 * (r1 + r2);
+  const bool swapped = r1 > r2;
+  const double rs = swapped ? r2 : r1, rl = swapped ? r1 : r2;
+  const double u = suction * L / gamma, r = rl / rs;
+  if (!table->in_domain(u, r))
+    return YoungLaplace{gamma, table->theta()}.eval(r1, r2, gap, suction);
+  const double lu = std::log(u), lr = std::log(r);
+  Bridge br;
+  double drup, v[YLTableData::kQ];
+  const bool ok = table->interpolate(lu, lr, std::fmax(gap, 0.0) / L, drup, v);
+  br.rupture = drup * L;
+  if (!ok) return br;
+  br.exists = true;
+  br.force = 2.0 * kPi * gamma * L * v[0];
+  br.volume = v[1] * L * L * L;
+  const double ds = v[2], dl = v[3];
+  br.filling1 = swapped ? dl : ds;
+  br.filling2 = swapped ? ds : dl;
+  br.neck = v[4] * L;
+  br.area_lg = v[5] * L * L;
+  br.nn11 = v[6] * L * L;
+  br.nn33 = v[7] * L * L;
+  br.wetted1 = cap_area(r1, br.filling1);
+  br.wetted2 = cap_area(r2, br.filling2);
+  return br;
+}
+
+inline double YoungLaplaceTable::rupture_distance(double r1, double r2, double suction) const {
+  const double L = 0.5 * (r1 + r2);
+  const double u = suction * L / gamma, r = std::fmax(r1, r2) / std::fmin(r1, r2);
+  if (!table->in_domain(u, r))
+    return YoungLaplace{gamma, table->theta()}.rupture_distance(r1, r2, suction);
+  return table->rupture(std::log(u), std::log(r)) * L;
+}
 
 }  // namespace wetdem::capillary
