@@ -36,7 +36,12 @@ def ivp_profile(u, a, b, theta, d1):
 
     def rhs(t, y):
         z, rho, phi, vol = y
-        return [math.cos(phi), math.sin(phi), math.cos(phi) / rho + u, math.pi * rho**2 * math.cos(phi)]
+        return [
+            math.cos(phi),
+            math.sin(phi),
+            math.cos(phi) / rho + u,
+            math.pi * rho**2 * math.cos(phi),
+        ]
 
     def ev(t, y):
         return y[2] - phi_end
@@ -79,8 +84,12 @@ def ivp_bridge(u, a, b, theta, gap):
 
 @pytest.mark.parametrize(
     "u,a,b,theta_deg,d1",
-    [(1.0, 1, 1, 0, 30 * DEG), (10.0, 0.5, 1.5, 20, 15 * DEG), (300.0, 0.2, 1.8, 45, 3 * DEG),
-     (0.05, 1.5, 0.5, 10, 12 * DEG)],
+    [
+        (1.0, 1, 1, 0, 30 * DEG),
+        (10.0, 0.5, 1.5, 20, 15 * DEG),
+        (300.0, 0.2, 1.8, 45, 3 * DEG),
+        (0.05, 1.5, 0.5, 10, 12 * DEG),
+    ],
 )
 def test_profile_matches_ivp(u, a, b, theta_deg, d1):
     # Reference: independent solve_ivp integration of eq. 2 (this file); 1e-9 relative.
@@ -112,17 +121,20 @@ def test_bridge_matches_independent_solver(r1, r2, theta_deg, ustar, gapfrac):
     L = 0.5 * (r1 + r2)
     s = ustar * gamma / L
     a, b = min(r1, r2) / L, max(r1, r2) / L
-    rup = cap.evaluate("young_laplace", r1, r2, 0.0, suction=s, surface_tension=gamma,
-                       contact_angle=th)["rupture_distance"]
+    rup = cap.evaluate(
+        "young_laplace", r1, r2, 0.0, suction=s, surface_tension=gamma, contact_angle=th
+    )["rupture_distance"]
     gap = gapfrac * float(rup)
     ref = ivp_bridge(ustar, a, b, th, gap / L)
-    out = cap.evaluate("young_laplace", r1, r2, gap, suction=s, surface_tension=gamma,
-                       contact_angle=th)
+    out = cap.evaluate(
+        "young_laplace", r1, r2, gap, suction=s, surface_tension=gamma, contact_angle=th
+    )
     assert float(rup) / L == pytest.approx(ref["rupture"], rel=1e-6)
     assert float(out["force"]) == pytest.approx(2 * math.pi * gamma * L * ref["force"], rel=1e-6)
     assert float(out["volume"]) == pytest.approx(ref["volume"] * L**3, rel=1e-6)
-    small, big = ("filling_angle1", "filling_angle2") if r1 <= r2 else ("filling_angle2",
-                                                                         "filling_angle1")
+    small, big = (
+        ("filling_angle1", "filling_angle2") if r1 <= r2 else ("filling_angle2", "filling_angle1")
+    )
     assert float(out[small]) == pytest.approx(ref["delta1"], rel=1e-6)
     assert float(out[big]) == pytest.approx(ref["delta2"], rel=1e-6)
 
@@ -140,8 +152,15 @@ TABLE_1_1 = [  # theta_deg, u*, D*, F*, V*, delta(deg)   (physics-reference Tabl
     (20, 10, 0.01, 0.743385, 0.0169552, 19.124),
     (20, 100, 0.0, 0.887400, 0.000384006, 7.394),
 ]
-RUPTURE_1_1 = [(0, 0, 0.39936), (0, 1, 0.28109), (0, 10, 0.09157), (0, 100, 0.01459),
-               (0, 1000, 0.00175), (20, 1, 0.24385), (20, 100, 0.01347)]
+RUPTURE_1_1 = [
+    (0, 0, 0.39936),
+    (0, 1, 0.28109),
+    (0, 10, 0.09157),
+    (0, 100, 0.01459),
+    (0, 1000, 0.00175),
+    (20, 1, 0.24385),
+    (20, 100, 0.01347),
+]
 
 
 @pytest.mark.filterwarnings("ignore:capillary law")  # u* = 0 rows are outside [1e-2, 1e4]
@@ -149,8 +168,15 @@ RUPTURE_1_1 = [(0, 0, 0.39936), (0, 1, 0.28109), (0, 10, 0.09157), (0, 100, 0.01
 def test_table_1_1(theta_deg, u, D, F, V, delta):
     # Reference: physics-reference Table 1.1 (6 significant digits) -> 1e-5 relative.
     R, gamma = 1e-3, 0.0728
-    out = cap.evaluate("young_laplace", R, R, D * R, suction=u * gamma / R,
-                       surface_tension=gamma, contact_angle=theta_deg * DEG)
+    out = cap.evaluate(
+        "young_laplace",
+        R,
+        R,
+        D * R,
+        suction=u * gamma / R,
+        surface_tension=gamma,
+        contact_angle=theta_deg * DEG,
+    )
     assert float(out["force"]) / (2 * math.pi * gamma * R) == pytest.approx(F, rel=1e-5)
     assert float(out["volume"]) / R**3 == pytest.approx(V, rel=1e-5)
     assert math.degrees(float(out["filling_angle1"])) == pytest.approx(delta, abs=1e-3)
@@ -160,8 +186,15 @@ def test_table_1_1(theta_deg, u, D, F, V, delta):
 @pytest.mark.parametrize("theta_deg,u,Drup", RUPTURE_1_1)
 def test_table_1_1_rupture(theta_deg, u, Drup):
     # Reference: Table 1.1 'rupt' rows (5 significant digits, last digit rounded).
-    out = cap.evaluate("young_laplace", 1.0, 1.0, 0.0, suction=u, surface_tension=1.0,
-                       contact_angle=theta_deg * DEG)
+    out = cap.evaluate(
+        "young_laplace",
+        1.0,
+        1.0,
+        0.0,
+        suction=u,
+        surface_tension=1.0,
+        contact_angle=theta_deg * DEG,
+    )
     assert float(out["rupture_distance"]) == pytest.approx(Drup, rel=6e-5 if Drup > 0.01 else 3e-3)
 
 
@@ -195,8 +228,10 @@ def test_branch_least_grand_potential():
 
 
 # ---------------------------------------------------------------- limits ---------------------
-@pytest.mark.parametrize("ratio,u2,ref", [(0.5, 100, 0.93669), (0.5, 1000, 0.97894),
-                                          (0.25, 100, 0.91786), (0.25, 1000, 0.97270)])
+@pytest.mark.parametrize(
+    "ratio,u2,ref",
+    [(0.5, 100, 0.93669), (0.5, 1000, 0.97894), (0.25, 100, 0.91786), (0.25, 1000, 0.97270)],
+)
 def test_derjaguin_contact_limit(ratio, u2, ref):
     # Reference: physics-reference 4.1 (F/(2 pi gamma R_eff) at contact, u*(R2) = s R2/gamma,
     # 5 digits) and the limit F -> 2 pi gamma R_eff cos(theta) as u* -> infinity.
@@ -212,8 +247,9 @@ def test_vanishing_bridge_limit(theta_deg):
     th = theta_deg * DEG
     prev = 1.0
     for u in (10.0, 100.0, 1000.0, 1e4):
-        out = cap.evaluate("young_laplace", 1.0, 1.0, 0.0, suction=u, surface_tension=1.0,
-                           contact_angle=th)
+        out = cap.evaluate(
+            "young_laplace", 1.0, 1.0, 0.0, suction=u, surface_tension=1.0, contact_angle=th
+        )
         defect = 1 - float(out["force"]) / (2 * math.pi * math.cos(th))
         assert 0 < defect < prev
         prev = defect
@@ -250,21 +286,27 @@ def test_scaling(lam):
     b = cap.evaluate("young_laplace", lam, 2 * lam, 0.05 * lam, suction=4.0 / lam, **kw)
     assert float(b["force"]) == pytest.approx(lam * float(a["force"]), rel=1e-9)
     assert float(b["volume"]) == pytest.approx(lam**3 * float(a["volume"]), rel=1e-9)
-    assert float(b["rupture_distance"]) == pytest.approx(lam * float(a["rupture_distance"]),
-                                                         rel=1e-9)
+    assert float(b["rupture_distance"]) == pytest.approx(
+        lam * float(a["rupture_distance"]), rel=1e-9
+    )
 
 
 # ---------------------------------------------------------------- section 7.2 identity -------
 def stress_identity(out, r1, r2, gap, s, gamma, theta):
     """Per-bridge mu-UNSAT terms (physics-reference 7.1): returns (11-component, 33-component)."""
+
     def a_mat(al, R):
         omc = 1 - math.cos(al)
-        return (math.pi * R**3 / 3 * omc**2 * (2 + math.cos(al)),
-                math.pi * R**3 / 3 * 2 * (1 - math.cos(al) ** 3))
+        return (
+            math.pi * R**3 / 3 * omc**2 * (2 + math.cos(al)),
+            math.pi * R**3 / 3 * 2 * (1 - math.cos(al) ** 3),
+        )
 
     def b_mat(al, R):
-        return (-math.pi * R**2 * math.sin(al) ** 2 * math.cos(al + theta),
-                math.pi * R**2 * math.sin(2 * al) * math.sin(al + theta))
+        return (
+            -math.pi * R**2 * math.sin(al) ** 2 * math.cos(al + theta),
+            math.pi * R**2 * math.sin(2 * al) * math.sin(al + theta),
+        )
 
     d1, d2 = float(out["filling_angle1"]), float(out["filling_angle2"])
     V, n11, n33 = float(out["volume"]), float(out["lg_nn11"]), float(out["lg_nn33"])
@@ -276,26 +318,37 @@ def stress_identity(out, r1, r2, gap, s, gamma, theta):
 
 @pytest.mark.parametrize(
     "r1,r2,theta_deg,ustar,gapfrac",
-    [(1.0, 1.0, 0, 10.0, 0.3), (1.0, 1.0, 20, 3.0, 0.0), (0.5, 1.0, 30, 2.0, 0.7),
-     (0.3, 1.0, 10, 50.0, 0.99), (1.0, 0.05, 50, 500.0, 0.5), (1.0, 1.0, 0, 0.01, 0.5)],
+    [
+        (1.0, 1.0, 0, 10.0, 0.3),
+        (1.0, 1.0, 20, 3.0, 0.0),
+        (0.5, 1.0, 30, 2.0, 0.7),
+        (0.3, 1.0, 10, 50.0, 0.99),
+        (1.0, 0.05, 50, 500.0, 0.5),
+        (1.0, 1.0, 0, 0.01, 0.5),
+    ],
 )
 def test_per_bridge_stress_identity(r1, r2, theta_deg, ustar, gapfrac):
     # Reference: physics-reference 7.2: lateral (11) component vanishes and the axial one equals
     # F (R1 + R2 + D); 1e-8 relative to F (R1 + R2 + D).
     gamma, th = 1.0, theta_deg * DEG
     s = ustar * gamma * 2 / (r1 + r2)
-    rup = float(cap.evaluate("young_laplace", r1, r2, 0.0, suction=s, surface_tension=gamma,
-                             contact_angle=th)["rupture_distance"])
+    rup = float(
+        cap.evaluate(
+            "young_laplace", r1, r2, 0.0, suction=s, surface_tension=gamma, contact_angle=th
+        )["rupture_distance"]
+    )
     gap = gapfrac * rup
-    out = cap.evaluate("young_laplace", r1, r2, gap, suction=s, surface_tension=gamma,
-                       contact_angle=th)
+    out = cap.evaluate(
+        "young_laplace", r1, r2, gap, suction=s, surface_tension=gamma, contact_angle=th
+    )
     c11, c33 = stress_identity(out, r1, r2, gap, s, gamma, th)
     fl = float(out["force"]) * (r1 + r2 + gap)
     assert abs(c11) < 1e-8 * fl
     assert c33 == pytest.approx(fl, rel=1e-8)
     # area identity A_lg = 2 nn11 + nn33 (physics-reference 1.4)
     assert float(out["liquid_gas_area"]) == pytest.approx(
-        2 * float(out["lg_nn11"]) + float(out["lg_nn33"]), rel=1e-11)
+        2 * float(out["lg_nn11"]) + float(out["lg_nn33"]), rel=1e-11
+    )
 
 
 def test_identity_table_7_2_row():
@@ -308,8 +361,9 @@ def test_identity_table_7_2_row():
 def test_identity_fails_without_contact_angle():
     # Reference: physics-reference 7.2 (iii): omitting theta in B' breaks the identity.
     th, s = 30 * DEG, 2.0
-    out = cap.evaluate("young_laplace", 0.5, 1.0, 0.05, suction=s, surface_tension=1.0,
-                       contact_angle=th)
+    out = cap.evaluate(
+        "young_laplace", 0.5, 1.0, 0.05, suction=s, surface_tension=1.0, contact_angle=th
+    )
     c11, _ = stress_identity(out, 0.5, 1.0, 0.05, s, 1.0, th)
     c11_wrong, _ = stress_identity(out, 0.5, 1.0, 0.05, s, 1.0, 0.0)
     fl = float(out["force"]) * 1.55
@@ -318,9 +372,12 @@ def test_identity_fails_without_contact_angle():
 
 # ---------------------------------------------------------------- surrogates of experiments --
 TABLE_5_2 = [  # s (Pa), D (mm), F (mN), V (mm^3), delta (deg)
-    (40, 0.00, 1.2046, 6.7113, 27.351), (40, 0.25, 0.9890, 6.7093, 24.247),
-    (70, 0.10, 1.1186, 3.5112, 21.401), (70, 0.50, 0.4332, 1.5244, 12.322),
-    (140, 0.00, 1.3087, 1.3319, 17.659), (140, 0.25, 0.6373, 0.9141, 11.850),
+    (40, 0.00, 1.2046, 6.7113, 27.351),
+    (40, 0.25, 0.9890, 6.7093, 24.247),
+    (70, 0.10, 1.1186, 3.5112, 21.401),
+    (70, 0.50, 0.4332, 1.5244, 12.322),
+    (140, 0.00, 1.3087, 1.3319, 17.659),
+    (140, 0.25, 0.6373, 0.9141, 11.850),
 ]
 
 
@@ -329,8 +386,15 @@ def test_gras_like_table_5_2(s, D, F, V, delta):
     # Reference: physics-reference Table 5.2 (Gras et al. 2013 configuration as in seed 004:
     # R = 5 mm, gamma = 0.051 N/m, theta = 20 deg; 5 digits) -> 1e-4 relative. (Against the
     # real experiment the reference expects ~10 %, not tested: no data.)
-    out = cap.evaluate("young_laplace", 5e-3, 5e-3, D * 1e-3, suction=s, surface_tension=0.051,
-                       contact_angle=20 * DEG)
+    out = cap.evaluate(
+        "young_laplace",
+        5e-3,
+        5e-3,
+        D * 1e-3,
+        suction=s,
+        surface_tension=0.051,
+        contact_angle=20 * DEG,
+    )
     assert float(out["force"]) * 1e3 == pytest.approx(F, rel=1e-4)
     assert float(out["volume"]) * 1e9 == pytest.approx(V, rel=1e-4)
     assert math.degrees(float(out["filling_angle1"])) == pytest.approx(delta, abs=2e-3)
@@ -339,13 +403,18 @@ def test_gras_like_table_5_2(s, D, F, V, delta):
 @pytest.mark.parametrize("s,Drup", [(40, 0.7183), (70, 0.5243), (140, 0.3317)])
 def test_gras_like_rupture(s, Drup):
     # Reference: Table 5.2 rupture rows (4 digits).
-    out = cap.evaluate("young_laplace", 5e-3, 5e-3, 0.0, suction=s, surface_tension=0.051,
-                       contact_angle=20 * DEG)
+    out = cap.evaluate(
+        "young_laplace", 5e-3, 5e-3, 0.0, suction=s, surface_tension=0.051, contact_angle=20 * DEG
+    )
     assert float(out["rupture_distance"]) * 1e3 == pytest.approx(Drup, rel=2e-4)
 
 
-TABLE_5_1 = [(0.00, 277.68, 204.40), (0.05, 196.67, 194.16), (0.20, 65.59, 96.20),
-             (0.10, 132.84, 162.91)]  # D (mm), F exact (uN), s adopted (Pa)
+TABLE_5_1 = [
+    (0.00, 277.68, 204.40),
+    (0.05, 196.67, 194.16),
+    (0.20, 65.59, 96.20),
+    (0.10, 132.84, 162.91),
+]  # D (mm), F exact (uN), s adopted (Pa)
 # (Rows D >= 0.3 mm lie on the constant-suction unstable branch: a volume-controlled bridge can
 # pass the suction fold before its own rupture, so the suction law cannot reproduce them.)
 
@@ -373,8 +442,9 @@ def test_past_rupture_is_clean():
     # Past rupture: no bridge, force = volume = 0, no NaN; just below it a finite bridge.
     out = cap.evaluate("young_laplace", 1e-3, 1e-3, 0.0, suction=100.0)
     rup = float(out["rupture_distance"])
-    o = cap.evaluate("young_laplace", 1e-3, 1e-3, [rup * (1 - 1e-9), rup * (1 + 1e-9), 1.0],
-                     suction=100.0)
+    o = cap.evaluate(
+        "young_laplace", 1e-3, 1e-3, [rup * (1 - 1e-9), rup * (1 + 1e-9), 1.0], suction=100.0
+    )
     assert o["exists"].tolist() == [True, False, False]
     assert o["force"][0] > 0 and np.all(o["force"][1:] == 0) and np.all(o["volume"][1:] == 0)
     assert np.all(np.isfinite(np.stack([o[k] for k in o if k != "exists"])))
@@ -387,8 +457,13 @@ def test_overlap_uses_contact_bridge():
 
 @pytest.mark.parametrize(
     "r1,r2,s,theta",
-    [(1.0, 1.0, 1e7, 0.0), (1.0, 100.0, 10.0, 0.0), (1.0, 1.0, 1.0, 89 * DEG),
-     (1.0, 1.0, 0.0, 0.0), (1e-6, 1e-6, 1e-3, 0.5)],
+    [
+        (1.0, 1.0, 1e7, 0.0),
+        (1.0, 100.0, 10.0, 0.0),
+        (1.0, 1.0, 1.0, 89 * DEG),
+        (1.0, 1.0, 0.0, 0.0),
+        (1e-6, 1e-6, 1e-3, 0.5),
+    ],
 )
 def test_outside_validity_fails_cleanly(r1, r2, s, theta):
     # Extreme suction, radius ratio 100, contact angle near 90 deg, zero suction: a warning
@@ -396,8 +471,15 @@ def test_outside_validity_fails_cleanly(r1, r2, s, theta):
     cap._WARNED.discard("young_laplace")
     with warnings.catch_warnings(record=True) as rec:
         warnings.simplefilter("always")
-        out = cap.evaluate("young_laplace", r1, r2, [0.0, 0.01 * r1], suction=s,
-                           surface_tension=1.0, contact_angle=theta)
+        out = cap.evaluate(
+            "young_laplace",
+            r1,
+            r2,
+            [0.0, 0.01 * r1],
+            suction=s,
+            surface_tension=1.0,
+            contact_angle=theta,
+        )
     for k, v in out.items():
         if k != "exists":
             assert np.all(np.isfinite(v)), k

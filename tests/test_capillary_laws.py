@@ -26,21 +26,31 @@ def fisher_torus(R, D, delta, theta, gamma):
     s = gamma * (1 / r1 - 1 / r2)
     F = math.pi * gamma * r2 * (1 + r2 / r1)
     a = delta + theta
-    V = 2 * math.pi * (r1 * math.cos(a) * ((r1 + r2) ** 2 + r1**2) - r1**3 * math.cos(a) ** 3 / 3
-                       - (r1 + r2) * r1**2 * (math.sin(a) * math.cos(a) + math.pi / 2 - a))
+    V = (
+        2
+        * math.pi
+        * (
+            r1 * math.cos(a) * ((r1 + r2) ** 2 + r1**2)
+            - r1**3 * math.cos(a) ** 3 / 3
+            - (r1 + r2) * r1**2 * (math.sin(a) * math.cos(a) + math.pi / 2 - a)
+        )
+    )
     V -= 2 * math.pi * R**3 / 3 * (1 - math.cos(delta)) ** 2 * (2 + math.cos(delta))
     return s, F, V, r2
 
 
-@pytest.mark.parametrize("delta_deg,D,theta_deg", [(10, 0, 0), (20, 0.05, 0), (30, 0.1, 0),
-                                                    (20, 0, 20), (30, 0.05, 20), (20, 0.02, 35)])
+@pytest.mark.parametrize(
+    "delta_deg,D,theta_deg",
+    [(10, 0, 0), (20, 0.05, 0), (30, 0.1, 0), (20, 0, 20), (30, 0.05, 20), (20, 0.02, 35)],
+)
 def test_toroidal_equations_8_to_13(delta_deg, D, theta_deg):
     # Reference: eqs. 8-13: evaluating the law at the suction of eq. 10 returns the same torus
     # (filling angle, gorge force eq. 11, volume eq. 13, neck eq. 9) to 1e-9.
     R, gamma = 1e-3, 0.07
     s, F, V, r2 = fisher_torus(R, D * R, delta_deg * DEG, theta_deg * DEG, gamma)
-    out = cap.evaluate("toroidal", R, R, D * R, suction=s, surface_tension=gamma,
-                       contact_angle=theta_deg * DEG)
+    out = cap.evaluate(
+        "toroidal", R, R, D * R, suction=s, surface_tension=gamma, contact_angle=theta_deg * DEG
+    )
     assert float(out["filling_angle1"]) == pytest.approx(delta_deg * DEG, rel=1e-9)
     assert float(out["filling_angle2"]) == pytest.approx(delta_deg * DEG, rel=1e-9)
     assert float(out["force"]) == pytest.approx(F, rel=1e-9)
@@ -99,22 +109,88 @@ def test_toroidal_symmetry_and_rupture():
     assert o["exists"].tolist() == [True, False] and o["force"][1] == 0
     # liquid-gas area identity A = 2 nn11 + nn33 holds for the torus too
     assert float(a["liquid_gas_area"]) == pytest.approx(
-        2 * float(a["lg_nn11"]) + float(a["lg_nn33"]), rel=1e-12)
+        2 * float(a["lg_nn11"]) + float(a["lg_nn33"]), rel=1e-12
+    )
 
 
 # ---------------------------------------------------------------- Table 3.1 ------------------
 TABLE_3_1 = [  # R1, R2, D, V, gamma, theta_deg, willett_simple, willett, rabinovich, soulie,
     # richefeu, D_rup Lian, D_rup Willett
-    (0.001, 0.001, 0, 1e-12, 0.072, 0, 4.523893421e-04, 4.156466689e-04, 4.523893421e-04,
-     4.016816859e-04, 4.523893421e-04, 1.000000e-04, 1.010000e-04),
-    (0.001, 0.001, 2e-05, 1e-12, 0.072, 0, 1.698108275e-04, 1.753160754e-04, 1.768675345e-04,
-     1.792040249e-04, 2.240378065e-04, 1.000000e-04, 1.010000e-04),
-    (0.001, 0.001, 5e-05, 1e-11, 0.072, 20, 1.977241519e-04, 2.007733911e-04, 2.494358027e-04,
-     2.109140849e-04, 2.439065533e-04, 2.530454e-04, 2.584971e-04),
-    (0.0005, 0.001, 3e-05, 5e-12, 0.072, 10, 1.785210950e-04, 1.719978930e-04, 2.115148135e-04,
-     1.663219829e-04, 1.827884932e-04, 1.859199e-04, 1.906887e-04),
-    (0.002381, 0.002381, 0.0001, 7.42e-11, 0.0206, 0, 1.285686620e-04, 1.322312857e-04,
-     1.390936510e-04, 1.360143722e-04, 1.642313978e-04, 4.202115e-04, 4.276277e-04),
+    (
+        0.001,
+        0.001,
+        0,
+        1e-12,
+        0.072,
+        0,
+        4.523893421e-04,
+        4.156466689e-04,
+        4.523893421e-04,
+        4.016816859e-04,
+        4.523893421e-04,
+        1.000000e-04,
+        1.010000e-04,
+    ),
+    (
+        0.001,
+        0.001,
+        2e-05,
+        1e-12,
+        0.072,
+        0,
+        1.698108275e-04,
+        1.753160754e-04,
+        1.768675345e-04,
+        1.792040249e-04,
+        2.240378065e-04,
+        1.000000e-04,
+        1.010000e-04,
+    ),
+    (
+        0.001,
+        0.001,
+        5e-05,
+        1e-11,
+        0.072,
+        20,
+        1.977241519e-04,
+        2.007733911e-04,
+        2.494358027e-04,
+        2.109140849e-04,
+        2.439065533e-04,
+        2.530454e-04,
+        2.584971e-04,
+    ),
+    (
+        0.0005,
+        0.001,
+        3e-05,
+        5e-12,
+        0.072,
+        10,
+        1.785210950e-04,
+        1.719978930e-04,
+        2.115148135e-04,
+        1.663219829e-04,
+        1.827884932e-04,
+        1.859199e-04,
+        1.906887e-04,
+    ),
+    (
+        0.002381,
+        0.002381,
+        0.0001,
+        7.42e-11,
+        0.0206,
+        0,
+        1.285686620e-04,
+        1.322312857e-04,
+        1.390936510e-04,
+        1.360143722e-04,
+        1.642313978e-04,
+        4.202115e-04,
+        4.276277e-04,
+    ),
 ]
 LAWS_3_1 = ["willett_simple", "willett", "rabinovich", "soulie", "richefeu"]
 
@@ -144,7 +220,8 @@ def test_table_3_1_transcriptions(row):
 
 
 # ---------------------------------------------------------------- Table 1.2 ------------------
-TABLE_1_2 = [  # theta_deg, V*, D*, F* exact, Willett full, Willett simple, Rabinovich, Soulie, Richefeu(c=0.9)
+# theta_deg, V*, D*, F* exact, Willett full, Willett simple, Rabinovich, Soulie, Richefeu(c=0.9)
+TABLE_1_2 = [
     (0, 0.0001, 0.0, 0.96446, 0.9509, 1.0, 1.0, 0.9021, 1.0),
     (0, 0.0001, 0.005, 0.47049, 0.4697, 0.4651, 0.4734, 0.4527, 0.5738),
     (0, 0.0001, 0.01, 0.2296, 0.2315, 0.2198, 0.2211, 0.2351, 0.3292),
@@ -200,8 +277,13 @@ TABLE_1_2 = [  # theta_deg, V*, D*, F* exact, Willett full, Willett simple, Rabi
 
 # Accuracy envelopes |F_law / F_exact - 1| where F* > 0.05 (observed maxima from Table 1.2:
 # willett 4.2 %, willett_simple 28 %, rabinovich 62 % (D > 0), soulie 13 %, richefeu 43 %).
-ENVELOPE = {"willett": 0.05, "willett_simple": 0.30, "rabinovich": 0.65, "soulie": 0.15,
-            "richefeu": 0.45}
+ENVELOPE = {
+    "willett": 0.05,
+    "willett_simple": 0.30,
+    "rabinovich": 0.65,
+    "soulie": 0.15,
+    "richefeu": 0.45,
+}
 COLS = {"willett": 4, "willett_simple": 5, "rabinovich": 6, "soulie": 7, "richefeu": 8}
 
 
@@ -212,8 +294,11 @@ def test_table_1_2_accuracy_envelopes(law):
     worst = 0.0
     for row in TABLE_1_2:
         th, V, D, Fex = row[:4]
-        f = float(cap.evaluate(law, 1.0, 1.0, D, volume=V, surface_tension=1.0,
-                               contact_angle=th * DEG)["force"]) / (2 * math.pi)
+        f = float(
+            cap.evaluate(law, 1.0, 1.0, D, volume=V, surface_tension=1.0, contact_angle=th * DEG)[
+                "force"
+            ]
+        ) / (2 * math.pi)
         if not (law == "rabinovich" and D == 0):
             assert f == pytest.approx(row[COLS[law]], abs=6e-5)  # the table's own column
         if Fex > 0.05 and not (law == "rabinovich" and D == 0):
@@ -223,8 +308,16 @@ def test_table_1_2_accuracy_envelopes(law):
         assert worst > 0.01  # the envelope is real, not vacuous
 
 
-RUPT_1_2 = [(0, 1e-4, 0.04665), (0, 1e-3, 0.10078), (0, 1e-2, 0.21905), (0, 0.05, 0.38146),
-            (20, 1e-4, 0.05277), (20, 1e-3, 0.11431), (20, 1e-2, 0.24965), (20, 0.05, 0.43653)]
+RUPT_1_2 = [
+    (0, 1e-4, 0.04665),
+    (0, 1e-3, 0.10078),
+    (0, 1e-2, 0.21905),
+    (0, 0.05, 0.38146),
+    (20, 1e-4, 0.05277),
+    (20, 1e-3, 0.11431),
+    (20, 1e-2, 0.24965),
+    (20, 0.05, 0.43653),
+]
 
 
 @pytest.mark.parametrize("th,V,Dex", RUPT_1_2)
@@ -242,8 +335,9 @@ def test_rupture_distances_vs_exact(th, V, Dex):
 # ---------------------------------------------------------------- constant law ---------------
 def test_constant_force_law():
     # Reference: seed 002: f0 while D <= delta_max, 0 beyond (overlap included).
-    out = cap.evaluate("constant", 1e-3, 2e-3, [-1e-5, 0.0, 5e-5, 1e-4, 1.01e-4], force=2e-4,
-                       max_distance=1e-4)
+    out = cap.evaluate(
+        "constant", 1e-3, 2e-3, [-1e-5, 0.0, 5e-5, 1e-4, 1.01e-4], force=2e-4, max_distance=1e-4
+    )
     assert out["force"].tolist() == [2e-4] * 4 + [0.0]
     assert out["exists"].tolist() == [True] * 4 + [False]
     assert np.all(out["rupture_distance"] == 1e-4)
@@ -274,8 +368,9 @@ def test_volume_laws_properties(law):
     for k in ("force", "volume", "filling_angle1", "filling_angle2", "rupture_distance"):
         assert np.all(np.isfinite(a[k]))
     lam = 10.0
-    c = cap.evaluate(law, 1e-2, 1.5e-2, D * lam, volume=2e-9, surface_tension=0.07,
-                     contact_angle=0.2)
+    c = cap.evaluate(
+        law, 1e-2, 1.5e-2, D * lam, volume=2e-9, surface_tension=0.07, contact_angle=0.2
+    )
     np.testing.assert_allclose(c["force"], lam * a["force"], rtol=1e-12)
     # contact value equals the D = 0 value
     z = cap.evaluate(law, 1e-3, 1.5e-3, [0.0, -1e-4], **kw)
@@ -297,8 +392,17 @@ def test_warns_once_outside_validity(law):
 # ---------------------------------------------------------------- API validation -------------
 def test_laws_listing():
     laws = cap.laws()
-    for name in ["young_laplace", "young_laplace_table", "toroidal", "willett", "willett_simple",
-                 "rabinovich", "soulie", "richefeu", "constant"]:
+    for name in [
+        "young_laplace",
+        "young_laplace_table",
+        "toroidal",
+        "willett",
+        "willett_simple",
+        "rabinovich",
+        "soulie",
+        "richefeu",
+        "constant",
+    ]:
         assert name in laws
         assert laws[name]["control"] in ("suction", "volume", "none")
     assert laws["willett"]["control"] == "volume" and laws["toroidal"]["control"] == "suction"
@@ -313,17 +417,26 @@ def test_laws_listing():
         (("young_laplace", 1e-3, 1e-3, np.nan), {"suction": 1.0}, "distance"),
         (("willett", 1e-3, 1e-3, 0.0), {"volume": np.inf}, "volume"),
         (("young_laplace", 1e-3, 1e-3, 0.0), {"suction": -1.0}, "suction"),
-        (("young_laplace", 1e-3, 1e-3, 0.0), {"suction": 1.0, "contact_angle": math.pi / 2},
-         "contact_angle"),
+        (
+            ("young_laplace", 1e-3, 1e-3, 0.0),
+            {"suction": 1.0, "contact_angle": math.pi / 2},
+            "contact_angle",
+        ),
         (("toroidal", 1e-3, 1e-3, 0.0), {"suction": 1.0, "contact_angle": -0.1}, "contact_angle"),
         (("young_laplace", 1e-3, 1e-3, 0.0), {"volume": 1e-12}, "volume"),
         (("willett", 1e-3, 1e-3, 0.0), {"suction": 1.0}, "suction"),
         (("young_laplace", 1e-3, 1e-3, 0.0), {}, "suction"),
         (("rabinovich", 1e-3, 1e-3, 0.0), {}, "volume"),
-        (("willett", 1e-3, 1e-3, 0.0), {"volume": 1e-12, "surface_tension": 0.0},
-         "surface_tension"),
-        (("young_laplace_table", 1e-3, 1e-3, 0.0), {"suction": 1.0, "resolution": "ultra"},
-         "resolution"),
+        (
+            ("willett", 1e-3, 1e-3, 0.0),
+            {"volume": 1e-12, "surface_tension": 0.0},
+            "surface_tension",
+        ),
+        (
+            ("young_laplace_table", 1e-3, 1e-3, 0.0),
+            {"suction": 1.0, "resolution": "ultra"},
+            "resolution",
+        ),
         (("willett", 1e-3, 1e-3, 0.0), {"volume": 1e-12, "force": 1.0}, "force"),
     ],
 )
@@ -333,10 +446,26 @@ def test_validation_errors(args, kwargs, match):
 
 
 def test_broadcasting_and_keys():
-    out = cap.evaluate("young_laplace_table", np.full((3, 1), 1e-3), np.array([1e-3, 2e-3]),
-                       0.0, suction=1000.0, resolution="coarse")
-    for k in ("force", "volume", "filling_angle1", "filling_angle2", "rupture_distance",
-              "neck_radius", "wetted_area1", "wetted_area2", "liquid_gas_area", "exists"):
+    out = cap.evaluate(
+        "young_laplace_table",
+        np.full((3, 1), 1e-3),
+        np.array([1e-3, 2e-3]),
+        0.0,
+        suction=1000.0,
+        resolution="coarse",
+    )
+    for k in (
+        "force",
+        "volume",
+        "filling_angle1",
+        "filling_angle2",
+        "rupture_distance",
+        "neck_radius",
+        "wetted_area1",
+        "wetted_area2",
+        "liquid_gas_area",
+        "exists",
+    ):
         assert out[k].shape == (3, 2), k
     s = cap.evaluate("willett", 1e-3, 1e-3, 1e-5, volume=1e-12)
     assert s["force"].shape == ()

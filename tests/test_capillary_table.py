@@ -77,8 +77,7 @@ def test_table_rupture_is_exact_boundary():
     # Past the table's own rupture distance: no bridge, zeros, no NaN.
     kw = dict(suction=200.0, surface_tension=0.07)
     rup = float(cap.evaluate("young_laplace_table", 1e-3, 2e-3, 0.0, **kw)["rupture_distance"])
-    out = cap.evaluate("young_laplace_table", 1e-3, 2e-3, [rup * (1 - 1e-12), rup * 1.000001],
-                       **kw)
+    out = cap.evaluate("young_laplace_table", 1e-3, 2e-3, [rup * (1 - 1e-12), rup * 1.000001], **kw)
     assert out["exists"].tolist() == [True, False]
     assert out["force"][1] == 0 and out["volume"][1] == 0 and out["force"][0] > 0
 
@@ -111,8 +110,13 @@ def test_build_time_and_disk_cache(tmp_path):
         cap._TABLES.clear()
         t2 = cap.get_table(theta, "coarse")  # loaded from disk
         assert np.array_equal(t1.values, t2.values)
-        args = (np.array([1e-3]), np.array([3e-3]), np.array([1e-5]), np.array([300.0]),
-                np.array([0.07]))
+        args = (
+            np.array([1e-3]),
+            np.array([3e-3]),
+            np.array([1e-5]),
+            np.array([300.0]),
+            np.array([0.07]),
+        )
         assert t1.evaluate(*args)["force"][0] == t2.evaluate(*args)["force"][0]
     finally:
         cap.set_cache_dir(None)
@@ -122,7 +126,14 @@ def test_many_angles_in_one_call():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         th = np.array([0.0, 0.3, 0.0, 0.3])
-        out = cap.evaluate("young_laplace_table", 1e-3, 1e-3, 1e-5, suction=500.0,
-                           contact_angle=th, resolution="coarse")
+        out = cap.evaluate(
+            "young_laplace_table",
+            1e-3,
+            1e-3,
+            1e-5,
+            suction=500.0,
+            contact_angle=th,
+            resolution="coarse",
+        )
     assert out["force"][0] == out["force"][2] and out["force"][1] == out["force"][3]
     assert out["force"][0] > out["force"][1]

@@ -38,7 +38,8 @@ Laws (see :func:`laws` for validity ranges and control modes):
     :math:`F = 2\pi R\gamma\cos\theta / (1 + 2.1 S^+ + 10 S^{+2})`; rupture Willett eq. 15.
 ``rabinovich``
     Rabinovich et al. 2005,
-    :math:`F = 2\pi R\gamma\cos\theta / (1 + D/(2 d_{sp})) + 2\pi R\gamma\sin\alpha\sin(\theta+\alpha)`,
+    :math:`F = 2\pi R\gamma\cos\theta / (1 + D/(2 d_{sp}))
+    + 2\pi R\gamma\sin\alpha\sin(\theta+\alpha)`,
     :math:`d_{sp} = (D/2)(-1 + \sqrt{1 + 2V/(\pi R D^2)})`, :math:`\alpha^2 = 2 d_{sp}/R`
     (continuous :math:`D \to 0^+` limit at contact). Rupture: Lian 1993,
     :math:`D_{rup} = (1+\theta/2) V^{1/3}`.
@@ -277,8 +278,9 @@ def _check_validity(law, r1, r2, control, gamma, theta) -> None:
             bad.append(f"{q} outside [{lo:.3g}, {hi:.3g}]")
     if bad:
         extra = (
-            " (exact solver used there)" if law == "young_laplace_table" else " (results may be "
-            "inaccurate)"
+            " (exact solver used there)"
+            if law == "young_laplace_table"
+            else " (results may be inaccurate)"
         )
         _warn_once(law, "evaluated outside its validity range: " + "; ".join(bad) + extra)
 
@@ -385,10 +387,13 @@ def evaluate(
         if np.any(control < 0):
             raise ValueError("volume must be >= 0")
 
-    shape = np.broadcast_shapes(r1a.shape, r2a.shape, dist.shape, control.shape, gamma.shape,
-                                theta.shape)
-    flat = [np.ascontiguousarray(np.broadcast_to(x, shape), dtype=np.float64).ravel()
-            for x in (r1a, r2a, dist, control, gamma, theta)]
+    shape = np.broadcast_shapes(
+        r1a.shape, r2a.shape, dist.shape, control.shape, gamma.shape, theta.shape
+    )
+    flat = [
+        np.ascontiguousarray(np.broadcast_to(x, shape), dtype=np.float64).ravel()
+        for x in (r1a, r2a, dist, control, gamma, theta)
+    ]
     a, b, d, c, g, t = flat
     _check_validity(law, a, b, c, g, t)
 

@@ -4,9 +4,9 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
-#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -24,9 +24,9 @@ namespace {
 
 using Arr = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
-const char* const kKeys[] = {"force",        "volume",       "filling_angle1", "filling_angle2",
-                             "neck_radius",  "wetted_area1", "wetted_area2",   "liquid_gas_area",
-                             "lg_nn11",      "lg_nn33",      "rupture_distance"};
+const char* const kKeys[] = {"force",       "volume",       "filling_angle1",  "filling_angle2",
+                             "neck_radius", "wetted_area1", "wetted_area2",    "liquid_gas_area",
+                             "lg_nn11",     "lg_nn33",      "rupture_distance"};
 constexpr int kNOut = 11;
 
 // Runs make(i).eval(r1[i], r2[i], gap[i], control[i]) for every i (OpenMP, GIL released).
@@ -150,9 +150,11 @@ void export_capillary(py::module_& m) {
       py::arg("law"), py::arg("r1"), py::arg("r2"), py::arg("gap"), py::arg("control"),
       py::arg("gamma"), py::arg("theta"), py::arg("reps") = 5, py::arg("table") = nullptr,
       "Benchmark helper: median single-thread ns per eval() of a law (force only kept).");
-  def_gt<Toroidal>(m, "toroidal", true, "Toroidal law on flat arrays (r1, r2, gap, s, gamma, theta).");
+  def_gt<Toroidal>(m, "toroidal", true,
+                   "Toroidal law on flat arrays (r1, r2, gap, s, gamma, theta).");
   def_gt<Willett>(m, "willett", false, "Willett full fit (r1, r2, gap, V, gamma, theta).");
-  def_gt<WillettSimple>(m, "willett_simple", false, "Willett simple form (r1, r2, gap, V, gamma, theta).");
+  def_gt<WillettSimple>(m, "willett_simple", false,
+                        "Willett simple form (r1, r2, gap, V, gamma, theta).");
   def_gt<Rabinovich>(m, "rabinovich", false, "Rabinovich 2005 (r1, r2, gap, V, gamma, theta).");
   def_gt<Soulie>(m, "soulie", false, "Soulie 2006 (r1, r2, gap, V, gamma, theta).");
   m.def(
@@ -166,20 +168,19 @@ void export_capillary(py::module_& m) {
   m.def(
       "constant",
       [](Arr r1, Arr r2, Arr gap, Arr v, double f0, double dmax) {
-        return run(
-            r1, r2, gap, v, [=](std::int64_t) { return ConstantForce{f0, dmax}; }, false);
+        return run(r1, r2, gap, v, [=](std::int64_t) { return ConstantForce{f0, dmax}; }, false);
       },
       "Constant force f0 within delta_max (r1, r2, gap, V, f0, delta_max).");
   py::class_<YLTableData>(m, "YLTable", "Dimensionless exact-solution table for one contact angle.")
-      .def(py::init([](double theta, int nu, int nr, int ne, double umin, double umax,
-                       double rmax) {
-             py::gil_scoped_release release;
-             return new YLTableData(theta, nu, nr, ne, umin, umax, rmax);
-           }),
-           py::arg("theta"), py::arg("nu"), py::arg("nr"), py::arg("ne"), py::arg("u_min"),
-           py::arg("u_max"), py::arg("r_max"))
-      .def(py::init([](double theta, int nu, int nr, int ne, double umin, double umax,
-                       double rmax, Arr values, Arr log_rupture) {
+      .def(
+          py::init([](double theta, int nu, int nr, int ne, double umin, double umax, double rmax) {
+            py::gil_scoped_release release;
+            return new YLTableData(theta, nu, nr, ne, umin, umax, rmax);
+          }),
+          py::arg("theta"), py::arg("nu"), py::arg("nr"), py::arg("ne"), py::arg("u_min"),
+          py::arg("u_max"), py::arg("r_max"))
+      .def(py::init([](double theta, int nu, int nr, int ne, double umin, double umax, double rmax,
+                       Arr values, Arr log_rupture) {
              std::vector<double> v(values.data(), values.data() + values.size());
              std::vector<double> r(log_rupture.data(), log_rupture.data() + log_rupture.size());
              return new YLTableData(theta, nu, nr, ne, umin, umax, rmax, std::move(v),
@@ -188,19 +189,23 @@ void export_capillary(py::module_& m) {
            py::arg("theta"), py::arg("nu"), py::arg("nr"), py::arg("ne"), py::arg("u_min"),
            py::arg("u_max"), py::arg("r_max"), py::arg("values"), py::arg("log_rupture"))
       .def_property_readonly("theta", &YLTableData::theta)
-      .def_property_readonly("shape", [](const YLTableData& t) {
-        return py::make_tuple(t.nu(), t.nr(), t.ne(), int(YLTableData::kQ));
-      })
-      .def_property_readonly("domain", [](const YLTableData& t) {
-        return py::make_tuple(t.u_min(), t.u_max(), t.r_max());
-      })
+      .def_property_readonly("shape",
+                             [](const YLTableData& t) {
+                               return py::make_tuple(t.nu(), t.nr(), t.ne(), int(YLTableData::kQ));
+                             })
+      .def_property_readonly(
+          "domain",
+          [](const YLTableData& t) { return py::make_tuple(t.u_min(), t.u_max(), t.r_max()); })
       .def_property_readonly("failures", &YLTableData::failures)
-      .def_property_readonly("values", [](const YLTableData& t) {
-        return py::array_t<double>(t.values().size(), t.values().data());
-      })
-      .def_property_readonly("log_rupture", [](const YLTableData& t) {
-        return py::array_t<double>(t.log_rupture().size(), t.log_rupture().data());
-      })
+      .def_property_readonly("values",
+                             [](const YLTableData& t) {
+                               return py::array_t<double>(t.values().size(), t.values().data());
+                             })
+      .def_property_readonly("log_rupture",
+                             [](const YLTableData& t) {
+                               return py::array_t<double>(t.log_rupture().size(),
+                                                          t.log_rupture().data());
+                             })
       .def(
           "evaluate",
           [](const YLTableData& t, Arr r1, Arr r2, Arr gap, Arr s, Arr gamma) {

@@ -37,7 +37,9 @@ inline double one_minus_cos(double x) {
 }
 
 // Wetted area of a spherical cap of filling angle d on a sphere of radius r.
-inline double cap_area(double r, double d) { return 2.0 * kPi * r * r * one_minus_cos(d); }
+inline double cap_area(double r, double d) {
+  return 2.0 * kPi * r * r * one_minus_cos(d);
+}
 
 // Volume of the spherical cap of filling angle d: (pi/3) r^3 (1 - cos d)^2 (2 + cos d).
 inline double cap_volume(double r, double d) {

@@ -17,7 +17,9 @@
 
 namespace wetdem::capillary {
 
-inline double derjaguin_radius(double r1, double r2) { return 2.0 * r1 * r2 / (r1 + r2); }
+inline double derjaguin_radius(double r1, double r2) {
+  return 2.0 * r1 * r2 / (r1 + r2);
+}
 
 // Lian et al. 1993: D_rup = (1 + theta/2) V^(1/3).
 inline double rupture_lian(double theta, double volume) {
@@ -126,7 +128,8 @@ struct Rabinovich {
       alpha2 = std::sqrt(2.0 * volume / (kPi * R * R * R));
     }
     const double al = std::sqrt(alpha2);
-    const double F = 2.0 * kPi * R * gamma * (std::cos(theta) * first + std::sin(al) * std::sin(theta + al));
+    const double F =
+        2.0 * kPi * R * gamma * (std::cos(theta) * first + std::sin(al) * std::sin(theta + al));
     return volume_bridge(r1, r2, gap, volume, F, rupture_distance(r1, r2, volume));
   }
 };
@@ -145,7 +148,8 @@ struct Soulie {
     const double a = -1.1 * std::pow(volume / (Rb * Rb * Rb), -0.53);
     const double b = (-0.148 * lv - 0.96) * theta * theta - 0.0082 * lv + 0.48;
     const double c = 0.0018 * lv + 0.078;
-    const double F = kPi * gamma * std::sqrt(r1 * r2) * (c + std::exp(a * std::fmax(gap, 0.0) / Rb + b));
+    const double F =
+        kPi * gamma * std::sqrt(r1 * r2) * (c + std::exp(a * std::fmax(gap, 0.0) / Rb + b));
     return volume_bridge(r1, r2, gap, volume, F, rupture_distance(r1, r2, volume));
   }
 };
@@ -182,7 +186,8 @@ struct ConstantForce {
     br.force = f0;
     br.volume = std::fmax(volume, 0.0);
     br.rupture = delta_max;
-    if (!(volume > 0.0)) br.neck = br.area_lg = br.nn11 = br.nn33 = std::numeric_limits<double>::quiet_NaN();
+    if (!(volume > 0.0))
+      br.neck = br.area_lg = br.nn11 = br.nn33 = std::numeric_limits<double>::quiet_NaN();
     return br;
   }
 };

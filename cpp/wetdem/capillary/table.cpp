@@ -59,7 +59,9 @@ YLTableData::YLTableData(double theta, int nu, int nr, int ne, double u_min, dou
   finish();
 }
 
-void YLTableData::finish() { fvalues_.assign(values_.begin(), values_.end()); }
+void YLTableData::finish() {
+  fvalues_.assign(values_.begin(), values_.end());
+}
 
 YLTableData::YLTableData(double theta, int nu, int nr, int ne, double u_min, double u_max,
                          double r_max, std::vector<double> values, std::vector<double> log_rupture)

@@ -83,8 +83,9 @@ class YLTableData {
   }
   // Dimensionless rupture gap D_rup / L.
   double rupture(double lu, double lr) const;
-  // Interpolated quantities (exp of the interpolated logs) at (ln u, ln r, eta). Accumulates in float from a float copy
-  // of the table (4-wide SIMD; ~1e-6 relative, far below the interpolation error).
+  // Interpolated quantities (exp of the interpolated logs) at (ln u, ln r, eta). Accumulates in
+  // float from a float copy of the table (4-wide SIMD; ~1e-6 relative, far below the interpolation
+  // error).
   void lookup(double lu, double lr, double eta, double out[kQ]) const;
 
   // Both in one pass sharing the (u, r) stencil: drup = D_rup / L; returns false (out untouched)
@@ -157,7 +158,8 @@ inline void YLTableData::lookup(double lu, double lr, double eta, double out[kQ]
     }
   double res[kQ];
   for (int q = 0; q < kQ; ++q)
-    res[q] = we[0] * acc[q] + we[1] * acc[kQ + q] + we[2] * acc[2 * kQ + q] + we[3] * acc[3 * kQ + q];
+    res[q] =
+        we[0] * acc[q] + we[1] * acc[kQ + q] + we[2] * acc[2 * kQ + q] + we[3] * acc[3 * kQ + q];
   exp_fast<kQ>(res, out);
 }
 
@@ -186,7 +188,8 @@ inline bool YLTableData::interpolate(double lu, double lr, double g, double& dru
     }
   double res[kQ];
   for (int q = 0; q < kQ; ++q)
-    res[q] = we[0] * acc[q] + we[1] * acc[kQ + q] + we[2] * acc[2 * kQ + q] + we[3] * acc[3 * kQ + q];
+    res[q] =
+        we[0] * acc[q] + we[1] * acc[kQ + q] + we[2] * acc[2 * kQ + q] + we[3] * acc[3 * kQ + q];
   exp_fast<kQ>(res, out);
   return true;
 }

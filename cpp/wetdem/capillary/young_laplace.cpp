@@ -10,16 +10,19 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // Gauss-Kronrod (7, 15) nodes and weights (QUADPACK qk15).
-constexpr double kXgk[8] = {0.991455371120812639206854697526329, 0.949107912342758524526189684047851,
-                            0.864864423359769072789712788640926, 0.741531185599394439863864773280788,
-                            0.586087235467691130294144845693013, 0.405845151377397166906606412076961,
-                            0.207784955007898467600689403773245, 0.0};
-constexpr double kWgk[8] = {0.022935322010529224963732008058970, 0.063092092629978553290700663189204,
-                            0.104790010322250183839876322541518, 0.140653259715525918745189590510238,
-                            0.169004726639267902826583426598550, 0.190350578064785409913256402421014,
-                            0.204432940075298892414161999234649, 0.209482141084727828012999174891714};
+constexpr double kXgk[8] = {
+    0.991455371120812639206854697526329, 0.949107912342758524526189684047851,
+    0.864864423359769072789712788640926, 0.741531185599394439863864773280788,
+    0.586087235467691130294144845693013, 0.405845151377397166906606412076961,
+    0.207784955007898467600689403773245, 0.0};
+constexpr double kWgk[8] = {
+    0.022935322010529224963732008058970, 0.063092092629978553290700663189204,
+    0.104790010322250183839876322541518, 0.140653259715525918745189590510238,
+    0.169004726639267902826583426598550, 0.190350578064785409913256402421014,
+    0.204432940075298892414161999234649, 0.209482141084727828012999174891714};
 constexpr double kWg[4] = {0.129484966168869693270611432679082, 0.279705391489276667901467771423780,
-                           0.381830050505118944950369775488975, 0.417959183673469387755102040816327};
+                           0.381830050505118944950369775488975,
+                           0.417959183673469387755102040816327};
 
 constexpr int kNq = 5;  // z, pi int rho^2 dz, 2 pi int rho dt, nn11, nn33
 
@@ -160,7 +163,8 @@ YLProfile yl_profile(double u, double a, double b, double theta, double delta1) 
   const double phin = (phi0 > 0.0) ? phi0 : (phi2 < 0.0 ? phi2 : 0.0);
   const double cn = std::cos(phin);
   p.neck = 2.0 * f / (cn + std::sqrt(cn * cn + 2.0 * u * f));
-  p.omega = p.area_lg - std::cos(theta) * (cap_area(a, delta1) + cap_area(b, delta2)) + u * p.volume;
+  p.omega =
+      p.area_lg - std::cos(theta) * (cap_area(a, delta1) + cap_area(b, delta2)) + u * p.volume;
   return p;
 }
 
@@ -183,8 +187,8 @@ double yl_unstable_delta(const YLFamily& fam, double g) {
   return family_unstable(fam, g, GapOf{fam.u, fam.a, fam.b, fam.theta});
 }
 
-Bridge yl_to_bridge(const YLProfile& p, double L, double gamma, double ra, double rb,
-                    bool swapped, double rupture_dimless) {
+Bridge yl_to_bridge(const YLProfile& p, double L, double gamma, double ra, double rb, bool swapped,
+                    double rupture_dimless) {
   Bridge br;
   br.rupture = rupture_dimless * L;
   if (!p.valid) return br;

@@ -64,7 +64,7 @@ struct YoungLaplace {
 
 // Dimensional bridge from a dimensionless profile (reference length L, radii r1 <= r2 order as
 // given, swapped = true when the profile's sphere 1 is the caller's sphere 2).
-Bridge yl_to_bridge(const YLProfile& p, double L, double gamma, double ra, double rb,
-                    bool swapped, double rupture_dimless);
+Bridge yl_to_bridge(const YLProfile& p, double L, double gamma, double ra, double rb, bool swapped,
+                    double rupture_dimless);
 
 }  // namespace wetdem::capillary
