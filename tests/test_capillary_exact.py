@@ -112,7 +112,12 @@ def test_quadrature_oracle_equal_spheres():
 
 @pytest.mark.parametrize(
     "r1,r2,theta_deg,ustar,gapfrac",
-    [(1.0, 1.0, 0, 1.0, 0.5), (1.0, 3.0, 30, 20.0, 0.3), (2.0, 1.0, 10, 0.2, 0.9)],
+    [
+        (1.0, 1.0, 0, 1.0, 0.5),
+        (1.0, 3.0, 30, 20.0, 0.3),
+        (2.0, 1.0, 10, 0.2, 0.9),
+        (1.0, 10.0, 45, 500.0, 0.6),
+    ],
 )
 def test_bridge_matches_independent_solver(r1, r2, theta_deg, ustar, gapfrac):
     # Reference: independent solve_ivp solution + scipy root/extremum finders; 1e-6 relative

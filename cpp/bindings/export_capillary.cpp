@@ -62,10 +62,14 @@ py::dict run(Arr r1, Arr r2, Arr gap, Arr control, Make make, bool dynamic) {
       pe[i] = br.exists;
     };
     if (dynamic) {
+#ifdef WETDEM_HAVE_OPENMP
 #pragma omp parallel for schedule(dynamic, 1)
+#endif
       for (std::int64_t i = 0; i < n; ++i) body(i);
     } else {
+#ifdef WETDEM_HAVE_OPENMP
 #pragma omp parallel for schedule(static)
+#endif
       for (std::int64_t i = 0; i < n; ++i) body(i);
     }
   }

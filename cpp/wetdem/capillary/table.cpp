@@ -24,7 +24,9 @@ YLTableData::YLTableData(double theta, int nu, int nr, int ne, double u_min, dou
   log_rupture_.assign(static_cast<size_t>(nu_) * nr_, std::numeric_limits<double>::quiet_NaN());
   int failures = 0;
   const std::int64_t npair = static_cast<std::int64_t>(nu_) * nr_;
+#ifdef WETDEM_HAVE_OPENMP
 #pragma omp parallel for schedule(dynamic, 1) reduction(+ : failures)
+#endif
   for (std::int64_t k = 0; k < npair; ++k) {
     const int iu = static_cast<int>(k / nr_), ir = static_cast<int>(k % nr_);
     const double u = std::exp(lu0_ + iu * hu_), r = std::exp(ir * hr_);
