@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "exports.hpp"
+#include "wetdem/capillary/table.hpp"
 #include "wetdem/scene.hpp"
 
 namespace py = pybind11;
@@ -48,7 +49,13 @@ py::dict interactions(const Scene& s) {
   py::array_t<std::int8_t> shift({np, Index(3)});
   py::array_t<double> fn(np), force({np, Index(3)}), shear({np, Index(3)}), branch({np, Index(3)}),
       normal({np, Index(3)}), gap(np);
-  py::array_t<bool> contact(np);
+  py::array_t<bool> contact(np), bridge(np);
+  py::array_t<double> fcap(np), vol(np), fill({np, Index(2)});
+  auto BR = bridge.mutable_unchecked<1>();
+  auto FC = fcap.mutable_unchecked<1>();
+  auto VO = vol.mutable_unchecked<1>();
+  auto FI = fill.mutable_unchecked<2>();
+  const bool wet = !s.pairs.cap_force.empty();
   auto A = a.mutable_unchecked<1>();
   auto B = b.mutable_unchecked<1>();
   auto S = shift.mutable_unchecked<2>();
@@ -77,6 +84,11 @@ py::dict interactions(const Scene& s) {
     FN(k) = s.pairs.fn[k];
     G(k) = dist - s.p.radius[i] - s.p.radius[j];
     C(k) = (s.pairs.flags[k] & wetdem::kInContact) != 0;
+    BR(k) = (s.pairs.flags[k] & wetdem::kBridge) != 0;
+    FC(k) = wet ? s.pairs.cap_force[k] : 0.0;
+    VO(k) = wet ? s.pairs.volume[k] : 0.0;
+    FI(k, 0) = wet ? s.pairs.filling[2 * k] : 0.0;
+    FI(k, 1) = wet ? s.pairs.filling[2 * k + 1] : 0.0;
   }
   py::dict out;
   out["i"] = a;
@@ -89,6 +101,10 @@ py::dict interactions(const Scene& s) {
   out["normal"] = normal;
   out["gap"] = gap;
   out["in_contact"] = contact;
+  out["bridge"] = bridge;
+  out["capillary_force"] = fcap;
+  out["bridge_volume"] = vol;
+  out["filling_angle"] = fill;
   return out;
 }
 
@@ -172,6 +188,95 @@ void export_scene(py::module_& m) {
              a.stress_scale = scale;
            })
       .def("set_velocity_gradient", [](Scene& s, const Mat3& L) { s.cell.L = L; })
+      .def(
+          "set_capillary",
+          [](Scene& s, const std::string& law, double gamma, double theta, bool drying,
+             const wetdem::capillary::YLTableData* table, double f0, double delta_max,
+             double richefeu_c) {
+            using wetdem::CapillaryModel;
+            auto& w = s.wet;
+            w.drying = drying;
+            w.young_laplace = {gamma, theta};
+            w.table = {gamma, table};
+            w.toroidal = {gamma, theta};
+            w.willett = {gamma, theta};
+            w.willett_simple = {gamma, theta};
+            w.rabinovich = {gamma, theta};
+            w.soulie = {gamma, theta};
+            w.richefeu = {gamma, theta, richefeu_c};
+            w.constant = {f0, delta_max};
+            const std::pair<const char*, CapillaryModel> names[] = {
+                {"none", CapillaryModel::kNone},
+                {"young_laplace", CapillaryModel::kYoungLaplace},
+                {"young_laplace_table", CapillaryModel::kYoungLaplaceTable},
+                {"toroidal", CapillaryModel::kToroidal},
+                {"willett", CapillaryModel::kWillett},
+                {"willett_simple", CapillaryModel::kWillettSimple},
+                {"rabinovich", CapillaryModel::kRabinovich},
+                {"soulie", CapillaryModel::kSoulie},
+                {"richefeu", CapillaryModel::kRichefeu},
+                {"constant", CapillaryModel::kConstant}};
+            bool found = false;
+            for (const auto& [name, model] : names)
+              if (law == name) w.model = model, found = true;
+            if (!found) throw std::invalid_argument("unknown capillary law " + law);
+            if (w.model == CapillaryModel::kYoungLaplaceTable && !table)
+              throw std::invalid_argument("young_laplace_table needs its table");
+            w.reservoir.assign(static_cast<size_t>(s.p.n), 0.0);
+            s.pairs = wetdem::PairTable{};  // rebuilt with bridge arrays
+            s.invalidate();
+            s.update_range();
+          },
+          py::arg("law"), py::arg("gamma"), py::arg("theta"), py::arg("drying"),
+          py::arg("table").none(true), py::arg("f0") = 0.0, py::arg("delta_max") = 0.0,
+          py::arg("richefeu_c") = 0.9)
+      .def_property(
+          "suction", [](const Scene& s) { return s.wet.suction; },
+          [](Scene& s, double v) {
+            s.wet.suction = v;
+            s.update_range();
+          })
+      .def_property(
+          "drying", [](const Scene& s) { return s.wet.drying; },
+          [](Scene& s, bool v) { s.wet.drying = v; })
+      .def_property(
+          "min_bridge_volume", [](const Scene& s) { return s.wet.min_bridge_volume; },
+          [](Scene& s, double v) { s.wet.min_bridge_volume = v; })
+      .def("bridge_reach", &Scene::bridge_reach)
+      .def("reservoir",
+           [](const Scene& s) {
+             py::array_t<double> a(static_cast<py::ssize_t>(s.wet.reservoir.size()));
+             std::memcpy(a.mutable_data(), s.wet.reservoir.data(),
+                         s.wet.reservoir.size() * sizeof(double));
+             return a;
+           })
+      .def("set_reservoir",
+           [](Scene& s, py::array_t<double, py::array::c_style> v) {
+             s.wet.reservoir.resize(static_cast<size_t>(s.p.n));
+             copy_in(s.wet.reservoir, v, static_cast<size_t>(s.p.n), "reservoir");
+             s.update_range();
+           })
+      .def("wet_contacts",
+           [](Scene& s, double volume_per_bridge) {
+             // a bridge of the given volume on every pair now in contact (volume control)
+             if (s.pairs.cap_force.empty()) s.rebuild();
+             Index made = 0;
+             for (Index k = 0; k < s.pairs.size(); ++k) {
+               const Index a = s.pairs.a[k], b = s.pairs.b[k];
+               Vec3 d = wetdem::load3(s.p.pos.data(), b) - wetdem::load3(s.p.pos.data(), a);
+               if (s.periodic)
+                 d += s.cell.h * Vec3(s.pairs.shift[3 * k], s.pairs.shift[3 * k + 1],
+                                      s.pairs.shift[3 * k + 2]);
+               if (d.norm() < s.p.radius[a] + s.p.radius[b]) {
+                 s.pairs.flags[k] |= wetdem::kBridge;
+                 s.pairs.volume[k] = volume_per_bridge;
+                 ++made;
+               }
+             }
+             s.update_range();
+             s.invalidate();
+             return made;
+           })
       .def_readwrite("dt", &Scene::dt)
       .def_readwrite("local_damping", &Scene::local_damping)
       .def_readwrite("gravity", &Scene::gravity)

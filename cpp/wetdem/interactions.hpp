@@ -10,7 +10,9 @@
 
 namespace wetdem {
 
-enum PairFlag : std::uint8_t { kInContact = 1 };
+// kBridge: a liquid bridge joins the pair; kEvent: a bridge broke, or may form, this step
+// (volume control settles these serially after the parallel loop).
+enum PairFlag : std::uint8_t { kInContact = 1, kBridge = 2, kEvent = 4 };
 
 struct PairTable {
   // key and geometry
@@ -24,6 +26,10 @@ struct PairTable {
   std::vector<double> force;   // (P,3) total force on b exerted by a [N]
   std::vector<double> couple;  // (P,3) n x shear; torque on a = -arm_a couple, on b = -arm_b couple
   std::vector<double> arm;     // (P,2) lever arms from each centre to the contact point [m]
+  // wet scenes only (empty when dry): bridge state and outputs
+  std::vector<double> cap_force;  // (P,) attractive capillary force [N], >= 0
+  std::vector<double> volume;     // (P,) bridge liquid [m^3] (state under volume control)
+  std::vector<double> filling;    // (P,2) filling angles on a and b [rad]
   // per-particle index (CSR): pairs [a_start[i], a_start[i+1]) have a == i;
   // b_list[b_start[i] .. b_start[i+1]) are the pairs with b == i, in increasing order.
   std::vector<Index> a_start, b_start;
@@ -31,8 +37,15 @@ struct PairTable {
 
   Index size() const { return static_cast<Index>(a.size()); }
 
+  bool wet = false;  // set before resize(): allocate the bridge arrays
+
   void resize(Index n) {
     const size_t p = static_cast<size_t>(n);
+    if (wet) {
+      cap_force.assign(p, 0.0);
+      volume.assign(p, 0.0);
+      filling.assign(2 * p, 0.0);
+    }
     a.resize(p);
     b.resize(p);
     shift.assign(3 * p, 0);

@@ -257,18 +257,31 @@ void build_wall_candidates(const Particles& p, const WallBox& box, const Neighbo
   out.fn.assign(out.particle.size(), 0.0);
 }
 
-void carry_history(const PairTable& old, PairTable& fresh) {
+std::vector<Index> carry_history(const PairTable& old, PairTable& fresh) {
+  std::vector<Index> orphans;
   const Index no = old.size(), nf = fresh.size();
   Index u = 0;
+  auto lost = [&](Index q) {
+    if (old.flags[q] & kBridge) orphans.push_back(q);
+  };
   for (Index v = 0; v < nf && u < no; ++v) {
     const auto ka = fresh.a[v], kb = fresh.b[v];
-    while (u < no && (old.a[u] < ka || (old.a[u] == ka && old.b[u] < kb))) ++u;
+    while (u < no && (old.a[u] < ka || (old.a[u] == ka && old.b[u] < kb))) lost(u++);
     if (u < no && old.a[u] == ka && old.b[u] == kb) {
       for (int d = 0; d < 3; ++d) fresh.shear[3 * v + d] = old.shear[3 * u + d];
       fresh.flags[v] = old.flags[u];
       fresh.fn[v] = old.fn[u];
+      if (fresh.wet && old.wet) {
+        fresh.volume[v] = old.volume[u];
+        fresh.cap_force[v] = old.cap_force[u];
+        fresh.filling[2 * v] = old.filling[2 * u];
+        fresh.filling[2 * v + 1] = old.filling[2 * u + 1];
+      }
+      ++u;
     }
   }
+  while (u < no) lost(u++);
+  return orphans;
 }
 
 }  // namespace wetdem

@@ -32,7 +32,8 @@ NeighbourStats build_pairs(Particles& p, bool periodic, const PeriodicCell& cell
 void build_wall_candidates(const Particles& p, const WallBox& box, const NeighbourParams& np,
                            WallTable& out);
 
-// Copies history (shear, flags) from `old` to `fresh` for pairs present in both (by key).
-void carry_history(const PairTable& old, PairTable& fresh);
+// Copies history (shear, flags, bridge state) from `old` to `fresh` for pairs present in both
+// (by key). Returns the old pairs holding a bridge that `fresh` lacks.
+std::vector<Index> carry_history(const PairTable& old, PairTable& fresh);
 
 }  // namespace wetdem

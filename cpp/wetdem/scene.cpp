@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 #include <stdexcept>
 
 #include "reduce.hpp"
@@ -28,8 +29,11 @@ inline Vec3 wall_normal(int wall) {  // unit normal pointing from the wall into 
 // ---------------------------------------------------------------------------------------------
 // Forces
 
-template <class Law>
-void Scene::pair_forces(const Law& law, double& friction, double& viscous) {
+template <class Law, class Cap>
+void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double& viscous) {
+  constexpr bool kWet = !std::is_same_v<Cap, NoCapillary>;
+  const bool by_suction = wet.by_suction(), drying = wet.drying;
+  const double suction = wet.suction;
   const bool need_stress = control.any_stress() && periodic;
   const bool need_power = track_energy && periodic;
   const Index np = pairs.size();
@@ -41,7 +45,7 @@ void Scene::pair_forces(const Law& law, double& friction, double& viscous) {
   const double step = dt;
   Mat3 sigma = Mat3::Zero();
 
-  auto body = [&](Index k, std::array<double, 11>& acc) {
+  auto body = [&](Index k, std::array<double, 12>& acc) {
     const Index a = pairs.a[k], b = pairs.b[k];
     Vec3 d = load3(x, b) - load3(x, a);
     if (per) {
@@ -50,17 +54,57 @@ void Scene::pair_forces(const Law& law, double& friction, double& viscous) {
     const double ra = p.radius[a], rb = p.radius[b];
     const double dist = d.norm();
     const double gap = dist - ra - rb;
+    const Vec3 n = d / dist;
+    // Capillary part: the bridge force along -n (attraction), evaluated for pairs that hold a
+    // bridge or may get one; a broken bridge or a contact waiting for liquid is an event.
+    double fcap = 0.0;
+    if constexpr (kWet) {
+      const bool had = pairs.flags[k] & kBridge;
+      if (by_suction) {
+        if (had || drying || gap < 0.0) {
+          const capillary::Bridge br = cap.eval(ra, rb, gap, suction);
+          if (br.exists) {
+            pairs.flags[k] |= kBridge;
+            fcap = br.force;
+            pairs.volume[k] = br.volume;
+            pairs.filling[2 * k] = br.filling1;
+            pairs.filling[2 * k + 1] = br.filling2;
+          } else {
+            pairs.flags[k] &= static_cast<std::uint8_t>(~kBridge);
+            pairs.volume[k] = 0.0;
+          }
+        }
+      } else if (had) {
+        const capillary::Bridge br = cap.eval(ra, rb, gap, pairs.volume[k]);
+        if (br.exists) {
+          fcap = br.force;
+          pairs.filling[2 * k] = br.filling1;
+          pairs.filling[2 * k + 1] = br.filling2;
+        } else {  // rupture: the serial pass returns the liquid to the particles
+          pairs.flags[k] = static_cast<std::uint8_t>((pairs.flags[k] & ~kBridge) | kEvent);
+          acc[11] += 1;
+        }
+      } else if (gap < 0.0 && !(pairs.flags[k] & kInContact)) {
+        pairs.flags[k] |= kEvent;  // new contact: a bridge may form from free liquid
+        acc[11] += 1;
+      }
+      pairs.cap_force[k] = fcap;
+    }
     if (gap >= 0.0) {
       pairs.flags[k] &= static_cast<std::uint8_t>(~kInContact);
       pairs.fn[k] = 0.0;
+      const Vec3 f = -fcap * n;
       for (int c = 0; c < 3; ++c) {
         pairs.shear[3 * k + c] = 0.0;
-        pairs.force[3 * k + c] = 0.0;
+        pairs.force[3 * k + c] = f[c];
         pairs.couple[3 * k + c] = 0.0;
+      }
+      if (kWet && fcap != 0.0 && (need_stress || need_power)) {
+        for (int r = 0; r < 3; ++r)
+          for (int c = 0; c < 3; ++c) acc[3 * r + c] += f[r] * d[c];
       }
       return;
     }
-    const Vec3 n = d / dist;
     const double overlap = -gap;
     const double arm_a = ra - 0.5 * overlap, arm_b = rb - 0.5 * overlap;
     const Vec3 wa = load3(w, a), wb = load3(w, b);
@@ -92,7 +136,7 @@ void Scene::pair_forces(const Law& law, double& friction, double& viscous) {
       if (kt > 0) acc[9] += fmax * (ft - fmax) / kt;
       fs *= fmax / ft;
     }
-    const Vec3 f = nr.force * n + fs;
+    const Vec3 f = (nr.force - fcap) * n + fs;
     pairs.flags[k] |= kInContact;
     pairs.fn[k] = nr.force;
     store3(pairs.shear.data(), k, fs);
@@ -105,7 +149,10 @@ void Scene::pair_forces(const Law& law, double& friction, double& viscous) {
         for (int c = 0; c < 3; ++c) acc[3 * r + c] += f[r] * d[c];
     }
   };
-  const auto tot = block_sum<11>(np, body);
+  const auto tot = block_sum<12>(np, body);
+  if constexpr (kWet) {
+    if (tot[11] > 0) settle_bridge_events();
+  }
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) sigma(r, c) = tot[3 * r + c];
   friction += tot[9];
@@ -149,12 +196,84 @@ void Scene::wall_forces(const Law& law, double& dissipation) {
 }
 
 void Scene::compute_forces() {
-  if (model == ContactModel::kLinear) {
-    pair_forces(linear, energy.friction, energy.viscous);
-    if (!periodic) wall_forces(linear, energy.viscous);
+  auto with_contact = [&](const auto& law) {
+    if (wet.active()) {
+      wet.visit([&](const auto& cap) { pair_forces(law, cap, energy.friction, energy.viscous); });
+    } else {
+      pair_forces(law, NoCapillary{}, energy.friction, energy.viscous);
+    }
+    if (!periodic) wall_forces(law, energy.viscous);
+  };
+  if (model == ContactModel::kLinear)
+    with_contact(linear);
+  else
+    with_contact(hertz);
+}
+
+void Scene::settle_bridge_events() {
+  // Serial, in pair order (deterministic): liquid of broken bridges goes back to the two
+  // particles; new contacts take half of each particle's free liquid into a bridge.
+  auto& res = wet.reservoir;
+  bool grew = false;
+  for (Index k = 0; k < pairs.size(); ++k) {
+    if (!(pairs.flags[k] & kEvent)) continue;
+    pairs.flags[k] &= static_cast<std::uint8_t>(~kEvent);
+    const Index a = pairs.a[k], b = pairs.b[k];
+    if (pairs.volume[k] > 0.0 && !(pairs.flags[k] & kBridge)) {
+      res[a] += 0.5 * pairs.volume[k];
+      res[b] += 0.5 * pairs.volume[k];
+      pairs.volume[k] = 0.0;
+    } else if (!(pairs.flags[k] & kBridge)) {
+      const double v = 0.5 * (res[a] + res[b]);
+      if (v > 0.0 && v >= wet.min_bridge_volume) {
+        res[a] *= 0.5;
+        res[b] *= 0.5;
+        pairs.volume[k] = v;
+        pairs.flags[k] |= kBridge;
+        grew = true;
+      }
+    }
+  }
+  if (grew) update_range();
+}
+
+double Scene::bridge_reach() const {
+  // Widest rupture distance any pair of this scene can have now.
+  double reach = 0.0;
+  if (!wet.active()) return reach;
+  if (wet.by_suction()) {
+    double rmin = 1e300, rmax = 0.0;
+    for (Index i = 0; i < p.n; ++i) {
+      rmin = std::min(rmin, p.radius[i]);
+      rmax = std::max(rmax, p.radius[i]);
+    }
+    const double s = wet.suction;
+    wet.visit([&](const auto& cap) {
+      reach = std::max({cap.rupture_distance(rmax, rmax, s), cap.rupture_distance(rmin, rmax, s),
+                        cap.rupture_distance(rmin, rmin, s)});
+    });
   } else {
-    pair_forces(hertz, energy.friction, energy.viscous);
-    if (!periodic) wall_forces(hertz, energy.viscous);
+    wet.visit([&](const auto& cap) {
+      for (Index k = 0; k < pairs.size(); ++k)
+        if (pairs.flags[k] & kBridge)
+          reach = std::max(reach, cap.rupture_distance(p.radius[pairs.a[k]],
+                                                       p.radius[pairs.b[k]], pairs.volume[k]));
+      // the most a new bridge could hold: all the free liquid of its two particles
+      double vmax = 0.0;
+      for (double v : wet.reservoir) vmax = std::max(vmax, v);
+      double rmax = 0.0;
+      for (Index i = 0; i < p.n; ++i) rmax = std::max(rmax, p.radius[i]);
+      if (vmax > 0) reach = std::max(reach, cap.rupture_distance(rmax, rmax, 2.0 * vmax));
+    });
+  }
+  return std::isfinite(reach) ? reach : 0.0;
+}
+
+void Scene::update_range() {
+  const double reach = 1.001 * bridge_reach();
+  if (reach > nparams.range) {
+    nparams.range = reach;
+    force_rebuild_ = true;
   }
 }
 
@@ -312,9 +431,17 @@ bool Scene::needs_rebuild() const {
 }
 
 void Scene::rebuild() {
+  force_rebuild_ = false;
   PairTable fresh;
+  fresh.wet = wet.active();
   last_stats = build_pairs(p, periodic, cell, nparams, fresh);
-  carry_history(pairs, fresh);
+  const auto orphans = carry_history(pairs, fresh);
+  if (!orphans.empty() && !wet.by_suction() && wet.active()) {
+    for (Index q : orphans) {  // out of range (should not happen): keep the liquid
+      wet.reservoir[pairs.a[q]] += 0.5 * pairs.volume[q];
+      wet.reservoir[pairs.b[q]] += 0.5 * pairs.volume[q];
+    }
+  }
   pairs = std::move(fresh);
   if (!periodic) {
     for (Index i = 0; i < p.n; ++i) {
@@ -360,7 +487,7 @@ Index Scene::run(Index n) {
       error_step = step_count;
       return s;
     }
-    if (needs_rebuild()) {
+    if (force_rebuild_ || needs_rebuild()) {
       rebuild();
       if (check_stability) {
         const double dtc = critical_timestep();
@@ -403,12 +530,17 @@ Index Scene::run(Index n) {
 Mat3 Scene::love_stress(int part) const {
   const Index np = pairs.size();
   const Mat3 h = cell.h;
+  const bool wet_pairs = !pairs.cap_force.empty();
   auto tot = block_sum<9>(np, [&](Index k, std::array<double, 9>& acc) {
-    if (part == 2) return;  // no capillary forces in a dry scene
+    if (part == 2 && !wet_pairs) return;  // no capillary forces in a dry scene
     const Index a = pairs.a[k], b = pairs.b[k];
     Vec3 d = load3(p.pos.data(), b) - load3(p.pos.data(), a);
     if (periodic) d += h * Vec3(pairs.shift[3 * k], pairs.shift[3 * k + 1], pairs.shift[3 * k + 2]);
-    const Vec3 f = load3(pairs.force.data(), k);
+    Vec3 f = load3(pairs.force.data(), k);
+    if (wet_pairs) {
+      const Vec3 fc = (-pairs.cap_force[k] / d.norm()) * d;  // capillary force on b
+      f = (part == 2) ? fc : (part == 1 ? Vec3(f - fc) : f);
+    }
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) acc[3 * r + c] += f[r] * d[c];
   });

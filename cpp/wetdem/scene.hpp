@@ -12,6 +12,7 @@
 #include "neighbours.hpp"
 #include "particles.hpp"
 #include "servo.hpp"
+#include "wet.hpp"
 
 namespace wetdem {
 
@@ -39,6 +40,7 @@ class Scene {
   ContactModel model = ContactModel::kLinear;
   contact::Linear linear;
   contact::HertzMindlin hertz;
+  Wet wet;  // capillary law and liquid (inactive: a dry scene pays nothing for it)
 
   double dt = 0;
   double local_damping = 0;  // Cundall coefficient alpha in [0, 1)
@@ -77,9 +79,14 @@ class Scene {
   double unbalanced_force_ratio() const;
   void rebuild();  // force a neighbour rebuild (after editing the state)
   void invalidate() { forces_valid_ = false; }
+  // Widen the neighbour range to the widest possible bridge (after a suction or liquid change);
+  // a wider range forces a rebuild at the next step.
+  void update_range();
+  double bridge_reach() const;
 
  private:
   bool forces_valid_ = false;
+  bool force_rebuild_ = false;
   std::vector<double> pos_at_build_;
   Mat3 h_at_build_ = Mat3::Identity();
   Vec3 lo_at_build_ = Vec3::Zero(), hi_at_build_ = Vec3::Zero();
@@ -89,8 +96,9 @@ class Scene {
 
   bool needs_rebuild() const;
   void compute_forces();
-  template <class Law>
-  void pair_forces(const Law& law, double& friction, double& viscous);
+  template <class Law, class Cap>
+  void pair_forces(const Law& law, const Cap& cap, double& friction, double& viscous);
+  void settle_bridge_events();
   template <class Law>
   void wall_forces(const Law& law, double& dissipation);
   template <class Law>
