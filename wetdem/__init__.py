@@ -13,6 +13,7 @@ from .errors import SimulationError
 from .materials import Material
 from .scene import Scene, estimate_timestep
 from .threads import get_num_threads, num_threads, set_num_threads
+from .water import Water
 
 try:
     __version__ = version("wetdem")
@@ -25,6 +26,7 @@ __all__ = [
     "PeriodicCell",
     "WallBox",
     "Scene",
+    "Water",
     "SimulationError",
     "estimate_timestep",
     "get_num_threads",

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -11,6 +12,7 @@ from . import _validate as v
 from .domain import PeriodicCell, WallBox
 from .errors import SimulationError
 from .materials import Material
+from .water import Water
 
 __all__ = ["Scene", "estimate_timestep"]
 
@@ -180,7 +182,10 @@ class Scene:
 
     # ---------------------------------------------------------------- running
     def run(self, steps: int, *, progress: bool = False, chunk: int = 1000) -> Scene:
-        """Advance ``steps`` time steps (GIL released). Raises SimulationError on blow-up."""
+        """Advance ``steps`` time steps (GIL released). Raises SimulationError on blow-up.
+
+        ``run(0)`` evaluates the forces and bridges of the current state without moving it.
+        """
         if int(steps) != steps or steps < 0:
             raise ValueError(f"steps must be a whole number >= 0, got {steps!r}")
         steps = int(steps)
@@ -190,6 +195,8 @@ class Scene:
 
             bar = tqdm(total=steps, unit="step")
         done = 0
+        if steps == 0:  # evaluate forces (and bridges) of the current state, no motion
+            self._core.run(0)
         try:
             while done < steps:
                 k = min(chunk, steps - done) if bar is not None else steps - done
@@ -247,6 +254,12 @@ class Scene:
     def masses(self) -> np.ndarray:
         """(N,) masses [kg], read-only view."""
         return self._view("masses")
+
+    def set_positions(self, positions) -> None:
+        """Move the spheres to ``positions`` (N, 3) [m]; interaction history (tangential
+        springs, bridges) is kept for the pairs that remain neighbours."""
+        x = v.array("positions", positions, (self.n, 3))
+        self._core.set_state("positions", x)
 
     def set_velocities(self, velocities=None, angular_velocities=None) -> None:
         """Replace velocities (N, 3) [m/s] and/or angular velocities (N, 3) [rad/s]."""
@@ -405,6 +418,210 @@ class Scene:
         """1 - solid volume / domain volume (spheres' overlaps neglected)."""
         r = self.radii
         return 1.0 - float(np.sum(4.0 / 3.0 * np.pi * r**3)) / self.volume
+
+    # ---------------------------------------------------------------- liquid
+    def wet(self, water: Water) -> dict:
+        """Add liquid bridges (see :class:`wetdem.Water`); returns :meth:`hydraulic_state`.
+
+        Dry scenes pay nothing for bridges: the interaction loop is compiled with and without
+        them. Sphere-wall bridges are not modelled (the seeds' walls are dry).
+        """
+        if not isinstance(water, Water):
+            raise TypeError(f"water must be a wetdem.Water, got {type(water).__name__}")
+        from . import capillary
+
+        table = None
+        if water.law == "young_laplace_table":
+            table = capillary.get_table(water.contact_angle, water.resolution)
+        self._table = table  # the core holds a raw pointer: keep the table alive
+        self._core.set_capillary(
+            water.law,
+            water.surface_tension,
+            water.contact_angle,
+            water.path == "drying",
+            table,
+            water.force or 0.0,
+            water.max_distance or 0.0,
+            water.decay_constant,
+        )
+        self._core.min_bridge_volume = water.min_bridge_volume
+        self.water = water
+        if water.control == "suction":
+            self._core.suction = float(water.suction)
+        elif water.control == "volume":
+            r = self.radii
+            total = water.water_content * float(np.sum(self.masses)) / water.liquid_density
+            inter = self._core.interactions()
+            n_contacts = int(np.count_nonzero(inter["gap"] < 0))
+            if n_contacts > 0:
+                self._core.wet_contacts(total / n_contacts)
+            else:  # no contact yet: free liquid on the particles, in proportion to surface
+                self._core.set_reservoir(total * r**2 / np.sum(r**2))
+        self._core.run(0)  # evaluate the bridges now
+        return self.hydraulic_state()
+
+    def set_suction(self, suction: float) -> None:
+        """Change the uniform suction [Pa] of a suction-controlled scene (between runs)."""
+        water = getattr(self, "water", None)
+        if water is None or water.control != "suction":
+            raise ValueError("set_suction: the scene has no suction-controlled liquid")
+        s = v.finite("suction", suction)
+        if s < 0:
+            raise ValueError(f"suction must be >= 0, got {s}")
+        self._core.suction = s
+        self.water = dataclasses.replace(water, suction=s)
+
+    @property
+    def suction(self) -> float | None:
+        """Current suction [Pa] (suction-controlled liquid), else None."""
+        water = getattr(self, "water", None)
+        return None if water is None or water.control != "suction" else float(self._core.suction)
+
+    def hydraulic_state(self) -> dict:
+        r"""Liquid bookkeeping of the current state.
+
+        Keys: ``degree_of_saturation`` :math:`S_r = \sum V_b / V_{voids}` (bridges only),
+        ``water_content`` :math:`w = \rho_w (\sum V_b + V_{free}) / m_s`, ``liquid_volume``
+        (bridges) and ``free_liquid_volume`` [m^3], ``n_bridges``, ``bridges_per_particle``
+        (2 n_b / N), ``n_distant_bridges`` (gap > 0), ``wetted_area`` [m^2] (both caps of every
+        bridge, :math:`2\pi R^2 (1 - \cos\delta)`), ``suction`` [Pa] or None.
+        ``V_voids = V - V_solids`` (overlaps neglected).
+        """
+        inter = self._core.interactions()
+        br = inter["bridge"]
+        vol = inter["bridge_volume"][br]
+        r = self.radii
+        fill = inter["filling_angle"][br]
+        ri, rj = r[inter["i"][br]], r[inter["j"][br]]
+        wetted = 2 * np.pi * (ri**2 * (1 - np.cos(fill[:, 0])) + rj**2 * (1 - np.cos(fill[:, 1])))
+        v_solid = float(np.sum(4 / 3 * np.pi * r**3))
+        free = float(np.sum(self._core.reservoir())) if hasattr(self, "water") else 0.0
+        rho_w = self.water.liquid_density if hasattr(self, "water") else 1000.0
+        liquid = float(np.sum(vol))
+        return {
+            "degree_of_saturation": liquid / (self.volume - v_solid),
+            "water_content": rho_w * (liquid + free) / float(np.sum(self.masses)),
+            "liquid_volume": liquid,
+            "free_liquid_volume": free,
+            "n_bridges": int(np.count_nonzero(br)),
+            "bridges_per_particle": 2.0 * np.count_nonzero(br) / self.n,
+            "n_distant_bridges": int(np.count_nonzero(br & (inter["gap"] > 0))),
+            "wetted_area": float(np.sum(wetted)),
+            "suction": self.suction,
+        }
+
+    def pendular_state(self, warn: bool = True) -> dict:
+        r"""Coalescence check of the pendular regime (seed 004).
+
+        Two bridges a, b on one particle, at angle :math:`\alpha_{ab}` with filling angles
+        :math:`\beta_a, \beta_b` on that particle, merge when
+        :math:`\alpha_{ab} < \beta_a + \beta_b`. Returns ``n_pairs`` (bridge pairs sharing a
+        particle), ``n_coalescing`` and ``fraction``; warns once when any coalesce (the state is
+        past the pendular regime and the bridge laws no longer apply).
+        """
+        inter = self._core.interactions()
+        br = inter["bridge"]
+        n = inter["normal"][br]
+        fill = inter["filling_angle"][br]
+        part = np.concatenate([inter["i"][br], inter["j"][br]])
+        dirs = np.concatenate([n, -n])
+        beta = np.concatenate([fill[:, 0], fill[:, 1]])
+        order = np.argsort(part, kind="stable")
+        part, dirs, beta = part[order], dirs[order], beta[order]
+        starts = np.flatnonzero(np.r_[True, part[1:] != part[:-1]])
+        ends = np.r_[starts[1:], len(part)]
+        n_pairs = n_merge = 0
+        for s0, s1 in zip(starts, ends):
+            m = s1 - s0
+            if m < 2:
+                continue
+            d = dirs[s0:s1]
+            ang = np.arccos(np.clip(d @ d.T, -1.0, 1.0))
+            lim = beta[s0:s1, None] + beta[None, s0:s1]
+            iu = np.triu_indices(m, 1)
+            n_pairs += len(iu[0])
+            n_merge += int(np.count_nonzero(ang[iu] < lim[iu]))
+        frac = n_merge / n_pairs if n_pairs else 0.0
+        if warn and n_merge and not getattr(self, "_warned_pendular", False):
+            import warnings
+
+            warnings.warn(
+                f"{n_merge} of {n_pairs} bridge pairs overlap on their particle (fraction "
+                f"{frac:.3f}): past the pendular regime",
+                stacklevel=2,
+            )
+            self._warned_pendular = True
+        return {"n_pairs": n_pairs, "n_coalescing": n_merge, "fraction": frac}
+
+    def capillary_stress_homogenised(self) -> dict:
+        r"""Homogenised capillary stress of seed 003 from each bridge's geometry.
+
+        .. math:: \sigma^{cap}_{hom} = -(s\,\chi + B), \quad
+                  \chi = \frac1V \sum_b \big(V_b \mathbf I + A(\delta_1, R_1)
+                  + A(\delta_2, R_2)\big), \quad
+                  B = \frac{\gamma}V \sum_b \big(B'(\delta_1, R_1) + B'(\delta_2, R_2)
+                  + LG_b\big)
+
+        (Duriez & Wan; physics-reference 7.1): A the wetted-surface moments
+        :math:`\int n \otimes x\,dS`, B' the contact-line moments
+        :math:`\int \nu \otimes x\,dl`, LG the liquid-gas term
+        :math:`\int (\mathbf I - n \otimes n)\,dS`, each axisymmetric about the bridge
+        axis. Compression positive, (3, 3) [Pa]. Needs a suction-controlled law with the full
+        geometry (``young_laplace`` or ``young_laplace_table``). Returns ``stress``, ``chi``
+        (3, 3) [-] and ``B`` (3, 3) [Pa]; :math:`\mathrm{tr}\,\chi/3` includes
+        :math:`V_w / V`. For exact bridges it equals the Love-Weber capillary stress bridge by
+        bridge (physics-reference 7.2; tested), up to the overlap of touching pairs, which
+        bridge laws evaluate at D = 0.
+        """
+        water = getattr(self, "water", None)
+        if water is None or water.law not in ("young_laplace", "young_laplace_table"):
+            raise ValueError(
+                "capillary_stress_homogenised needs young_laplace or young_laplace_table bridges"
+            )
+        from . import capillary
+
+        inter = self._core.interactions()
+        br = inter["bridge"]
+        r = self.radii
+        i, j = inter["i"][br], inter["j"][br]
+        n = inter["normal"][br]
+        s, gamma, theta = float(self._core.suction), water.surface_tension, water.contact_angle
+        ev = capillary.evaluate(
+            water.law,
+            r[i],
+            r[j],
+            inter["gap"][br],
+            suction=s,
+            surface_tension=gamma,
+            contact_angle=theta,
+            **({"resolution": water.resolution} if self._table else {}),
+        )
+        d1, d2 = ev["filling_angle1"], ev["filling_angle2"]
+
+        def a_tensor(alpha, rad):  # wetted-cap moments: (lateral, axial) eigenvalues
+            c = np.cos(alpha)
+            return np.pi * rad**3 / 3 * (1 - c) ** 2 * (2 + c), np.pi * rad**3 / 3 * 2 * (1 - c**3)
+
+        def b_tensor(alpha, rad):  # contact-line moments
+            sa = np.sin(alpha)
+            return (
+                -np.pi * rad**2 * sa**2 * np.cos(alpha + theta),
+                np.pi * rad**2 * np.sin(2 * alpha) * np.sin(alpha + theta),
+            )
+
+        a1, a2 = a_tensor(d1, r[i]), a_tensor(d2, r[j])
+        b1, b2 = b_tensor(d1, r[i]), b_tensor(d2, r[j])
+        lg = (ev["lg_nn11"] + ev["lg_nn33"], 2 * ev["lg_nn11"])
+        vol = ev["volume"]
+        nn = np.einsum("ki,kj->kij", n, n)
+        eye = np.eye(3)
+
+        def tensor(lat, ax):
+            return np.einsum("k,ij->ij", lat, eye) + np.einsum("k,kij->ij", ax - lat, nn)
+
+        chi = (tensor(vol + a1[0] + a2[0], vol + a1[1] + a2[1])) / self.volume
+        bb = gamma * tensor(b1[0] + b2[0] + lg[0], b1[1] + b2[1] + lg[1]) / self.volume
+        return {"stress": -(s * chi + bb), "chi": chi, "B": bb}
 
     def __repr__(self) -> str:
         dom = "periodic" if self.periodic else "walls"

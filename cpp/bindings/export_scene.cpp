@@ -223,9 +223,15 @@ void export_scene(py::module_& m) {
             if (w.model == CapillaryModel::kYoungLaplaceTable && !table)
               throw std::invalid_argument("young_laplace_table needs its table");
             w.reservoir.assign(static_cast<size_t>(s.p.n), 0.0);
-            s.pairs = wetdem::PairTable{};  // rebuilt with bridge arrays
+            // keep the contact history; give the table (empty) bridge arrays
+            auto& t = s.pairs;
+            const size_t np = static_cast<size_t>(t.size());
+            t.wet = w.active();
+            t.cap_force.assign(t.wet ? np : 0, 0.0);
+            t.volume.assign(t.wet ? np : 0, 0.0);
+            t.filling.assign(t.wet ? 2 * np : 0, 0.0);
+            for (auto& f : t.flags) f &= static_cast<std::uint8_t>(~wetdem::kBridge);
             s.invalidate();
-            s.update_range();
           },
           py::arg("law"), py::arg("gamma"), py::arg("theta"), py::arg("drying"),
           py::arg("table").none(true), py::arg("f0") = 0.0, py::arg("delta_max") = 0.0,
@@ -235,6 +241,7 @@ void export_scene(py::module_& m) {
           [](Scene& s, double v) {
             s.wet.suction = v;
             s.update_range();
+            s.invalidate();  // run(0) re-evaluates the bridges at the new suction
           })
       .def_property(
           "drying", [](const Scene& s) { return s.wet.drying; },
@@ -259,7 +266,6 @@ void export_scene(py::module_& m) {
       .def("wet_contacts",
            [](Scene& s, double volume_per_bridge) {
              // a bridge of the given volume on every pair now in contact (volume control)
-             if (s.pairs.cap_force.empty()) s.rebuild();
              Index made = 0;
              for (Index k = 0; k < s.pairs.size(); ++k) {
                const Index a = s.pairs.a[k], b = s.pairs.b[k];
@@ -289,7 +295,10 @@ void export_scene(py::module_& m) {
           [](Scene& s, double v) { s.nparams.skin = v; })
       .def_property(
           "range", [](const Scene& s) { return s.nparams.range; },
-          [](Scene& s, double v) { s.nparams.range = v; })
+          [](Scene& s, double v) {
+            s.user_range = v;
+            s.update_range();
+          })
       .def_readonly("periodic", &Scene::periodic)
       .def_readonly("step_count", &Scene::step_count)
       .def_readonly("time", &Scene::time)

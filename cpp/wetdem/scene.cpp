@@ -270,11 +270,10 @@ double Scene::bridge_reach() const {
 }
 
 void Scene::update_range() {
-  const double reach = 1.001 * bridge_reach();
-  if (reach > nparams.range) {
-    nparams.range = reach;
-    force_rebuild_ = true;
-  }
+  // a narrower range needs no rebuild (the list is a superset); a wider one does
+  const double range = std::max(user_range, 1.001 * bridge_reach());
+  if (range > nparams.range) force_rebuild_ = true;
+  nparams.range = range;
 }
 
 // ---------------------------------------------------------------------------------------------

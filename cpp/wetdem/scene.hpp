@@ -49,6 +49,7 @@ class Scene {
   bool track_energy = false;
   bool check_stability = true;
   NeighbourParams nparams;
+  double user_range = 0;  // range asked for by the user; bridges may widen nparams.range
 
   PairTable pairs;
   WallTable wall_contacts;

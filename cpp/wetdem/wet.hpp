@@ -24,9 +24,11 @@ enum class CapillaryModel {
   kConstant,
 };
 
+// Laws whose bridges carry no state of their own: suction-controlled laws (volume follows the
+// suction and the geometry) and the constant force (seed 002: f0 within delta_max).
 inline bool suction_controlled(CapillaryModel m) {
   return m == CapillaryModel::kYoungLaplace || m == CapillaryModel::kYoungLaplaceTable ||
-         m == CapillaryModel::kToroidal;
+         m == CapillaryModel::kToroidal || m == CapillaryModel::kConstant;
 }
 
 struct Wet {
