@@ -52,7 +52,7 @@ NeighbourStats build_pairs(Particles& p, bool periodic, const PeriodicCell& cell
                                  " m); use more particles or a larger cell");
       }
     }
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > 4096)
     for (Index i = 0; i < n; ++i) {
       Vec3 si = hinv * load3(p.pos.data(), i);
       for (int k = 0; k < 3; ++k) {
@@ -118,7 +118,7 @@ NeighbourStats build_pairs(Particles& p, bool periodic, const PeriodicCell& cell
   // particle order, so the table does not depend on the thread count.
   int nthreads = 1;
 #ifdef WETDEM_HAVE_OPENMP
-  nthreads = omp_get_max_threads();
+  if (n > 4096) nthreads = omp_get_max_threads();
 #endif
   std::vector<std::vector<Found>> found(static_cast<size_t>(nthreads));
   std::vector<std::vector<Index>> counts(static_cast<size_t>(nthreads));

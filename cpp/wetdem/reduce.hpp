@@ -20,7 +20,9 @@ template <int K, class F>
 std::array<double, K> block_sum(Index n, F&& f) {
   const Index nb = n_blocks(n);
   std::vector<std::array<double, K>> part(static_cast<size_t>(nb));
-#pragma omp parallel for schedule(static)
+  // small loops stay serial: a parallel region costs more than it saves (and much more on a
+  // loaded machine); the result does not depend on it
+#pragma omp parallel for schedule(static) if (nb > 1)
   for (Index b = 0; b < nb; ++b) {
     std::array<double, K> acc{};
     const Index e = std::min(n, (b + 1) * kReduceBlock);
@@ -37,7 +39,7 @@ std::array<double, K> block_sum(Index n, F&& f) {
 template <class F>
 double block_max(Index n, F&& f) {
   double m = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : m)
+#pragma omp parallel for schedule(static) reduction(max : m) if (n > kReduceBlock)
   for (Index i = 0; i < n; ++i) m = std::max(m, f(i));
   return m;
 }

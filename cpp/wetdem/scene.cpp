@@ -340,7 +340,8 @@ void Scene::kick_drift() {
   int bad = 0;
   const bool track = track_energy && local_damping > 0 && !damp_force_.empty();
   double work = 0;
-#pragma omp parallel for schedule(static) reduction(max : bad) reduction(+ : work)
+#pragma omp parallel for schedule(static) reduction(max : bad) reduction(+ : work) \
+    if (p.n > kReduceBlock)
   for (Index i = 0; i < p.n; ++i) {
     const Vec3 v0 = load3(p.vel.data(), i);
     const Vec3 v = v0 + (half * p.inv_mass[i]) * load3(p.force.data(), i);
@@ -693,7 +694,7 @@ double Scene::critical_timestep() const {
 
 std::vector<double> Scene::resultant_forces() const {
   std::vector<double> out(static_cast<size_t>(3 * p.n));
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (p.n > kReduceBlock)
   for (Index i = 0; i < p.n; ++i) {
     Vec3 f = p.mass[i] * gravity;
     for (Index e = pairs.a_start[i]; e < pairs.a_start[i + 1]; ++e)
