@@ -813,25 +813,31 @@ _XYZ = "xyz"
 def _flatten_columns(cols: dict[str, np.ndarray]) -> dict[str, tuple[np.ndarray, str]]:
     """name -> (1-D array, base name); (R, 3) -> name_x..., (R, 3, 3) -> name_xx ...."""
     out = {}
+
+    def add(name, a, base):
+        if name in out:
+            raise ValueError(
+                f"history: column {name!r} (from {base!r}) clashes with the flattened column "
+                f"of {out[name][1]!r}"
+            )
+        out[name] = (a, base)
+
     for key, a in cols.items():
         if a.ndim == 1:
-            out[key] = (a, key)
+            add(key, a, key)
         elif a.shape[1:] == (3,):
             for c in range(3):
-                out[f"{key}_{_XYZ[c]}"] = (a[:, c], key)
+                add(f"{key}_{_XYZ[c]}", a[:, c], key)
         elif a.shape[1:] == (3, 3):
             for r in range(3):
                 for c in range(3):
-                    out[f"{key}_{_XYZ[r]}{_XYZ[c]}"] = (a[:, r, c], key)
+                    add(f"{key}_{_XYZ[r]}{_XYZ[c]}", a[:, r, c], key)
         else:
             raise ValueError(
                 f"history[{key!r}] has shape {a.shape}: CSV columns must be 1-D (R,), or (R, 3) "
                 "vectors / (R, 3, 3) tensors (flattened to _x.. / _xx.. columns); use "
                 "write_history_h5 for other shapes"
             )
-    clash = set(cols) & {k for k, (_, base) in out.items() if k != base}
-    if clash:
-        raise ValueError(f"history: flattened column names clash with columns {sorted(clash)}")
     return out
 
 
