@@ -24,19 +24,22 @@ from wetdem import io
 VTK_DTYPES = {"Float64": "<f8", "Float32": "<f4", "Int64": "<i8", "Int32": "<i4", "UInt8": "<u1"}
 
 
-def lattice_scene(seed=3, steps=50):
-    """27 spheres on a slightly compressed cubic lattice in a periodic cube: every sphere
+def lattice_scene(seed=3, steps=50, shear=0.1):
+    """27 spheres on a slightly compressed lattice in a periodic cell, the second cell vector
+    tilted by ``shear`` (a non-symmetric cell matrix catches h vs h.T mix-ups): every sphere
     touches its 6 neighbours, 27 of the 81 bonds cross the cell faces (nonzero images)."""
     rng = np.random.default_rng(seed)
     m, r, a = 3, 1e-3, 1.98e-3
-    x = (np.indices((m, m, m)).reshape(3, -1).T + 0.5) * a
-    x += rng.uniform(-0.01, 0.01, x.shape) * a
+    h = m * a * np.array([[1.0, shear, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
+    frac = (np.indices((m, m, m)).reshape(3, -1).T + 0.5) / m
+    frac += rng.uniform(-0.003, 0.003, frac.shape)
+    x = frac @ h.T
     radii = r * rng.uniform(0.99, 1.01, len(x))
     scene = wd.Scene(
         x,
         radii,
         wd.Material.linear(young=50e6),
-        wd.PeriodicCell(m * a),
+        wd.PeriodicCell(h),
         velocities=rng.normal(0, 0.01, x.shape),
         angular_velocities=rng.normal(0, 1.0, x.shape),
         interaction_range=0.2e-3,
