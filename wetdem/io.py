@@ -269,7 +269,8 @@ def write_interactions_vtu(scene, path, which: str = "contacts", *, encoding: st
     ``filling_angle`` (2) [rad] when the kernel provides them. Field data: ``TimeValue`` [s],
     ``step``.
 
-    In ParaView: Tube filter, radius scaled by ``normal_force`` (force chains).
+    In ParaView (5.11 checked): Extract Surface, then Tube (which needs poly data), coloured
+    or scaled by ``normal_force`` for force chains.
 
     Parameters
     ----------
