@@ -325,7 +325,11 @@ def test_interactions_empty_selection(periodic, tmp_path):
     g = read_vtu_stdlib(io.write_interactions_vtu(periodic, tmp_path / "b.vtu", "bridges"))
     assert g["n_cells"] == 0 and g["n_points"] == 0
     assert g["CellData"]["normal_force"].shape == (0,)
+
+
+def test_interactions_empty_selection_vtk_reader(periodic, tmp_path):
     vtk = pytest.importorskip("vtk")
+    io.write_interactions_vtu(periodic, tmp_path / "b.vtu", "bridges")
     reader = vtk.vtkXMLUnstructuredGridReader()
     reader.SetFileName(str(tmp_path / "b.vtu"))
     reader.Update()
