@@ -37,6 +37,8 @@ __all__ = [
     "read_history_csv",
     "bridge_counts",
     "contact_counts",
+    "interaction_endpoints",
+    "domain_corners",
     "unit_of",
 ]
 
