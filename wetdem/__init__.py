@@ -7,7 +7,7 @@ stresses and strains compression positive.
 
 from importlib.metadata import PackageNotFoundError, version
 
-from . import _core, capillary
+from . import _core, capillary, io
 from .domain import PeriodicCell, WallBox
 from .errors import SimulationError
 from .materials import Material
@@ -33,4 +33,5 @@ __all__ = [
     "set_num_threads",
     "num_threads",
     "capillary",
+    "io",
 ]
