@@ -63,6 +63,15 @@ def main(
         f"compacted: {n} spheres, porosity {s.porosity():.3f}, "
         f"coordination {s.coordination_number():.2f}, {s.step} steps"
     )
+    if not dry:
+        s.wet(wd.Water("young_laplace_table", suction=suction, path="wetting"))
+        s.run(5000)  # settle under the confining servo
+        st = s.hydraulic_state()
+        p_cap = np.trace(s.stress("capillary")) / 3
+        print(
+            f"wetted at suction {suction:.0f} Pa: {st['n_bridges']} bridges, "
+            f"Sr = {st['degree_of_saturation']:.4f}, p_cap = {p_cap:.1f} Pa"
+        )
 
     d = 2 * float(np.mean(radii))
     rate = inertial_number / (d * np.sqrt(grains.density / confining))
