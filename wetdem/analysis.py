@@ -276,7 +276,8 @@ def scalar_anisotropy(a, axis: int = 2) -> float:
 
     with the sign of :math:`a_{kk}` for ``axis`` k minus the mean of the two others (positive
     when the principal direction is the loading axis). For an axisymmetric tensor
-    ``diag(-a/2, -a/2, a)`` this is ``a``, and then :math:`q/p \approx \frac25 \sum a`.
+    ``diag(-a/3, -a/3, 2a/3)`` (density :math:`1 + a(3\cos^2\theta - 1)/3`) this is
+    ``a = a_zz - a_xx``, and then :math:`q/p \approx \frac25 \sum a` (Guo & Zhao 2013).
     """
     a = _array("a", a, (3, 3))
     d = _dev(_sym(a))
