@@ -53,6 +53,7 @@ __all__ = [
     "bonds_per_particle",
     "normalised_normal_displacement",
     "match_interactions",
+    "interactions_normal_displacement",
     "MohrCoulombFit",
     "mohr_coulomb_pq",
     "mohr_coulomb_kf",
@@ -728,6 +729,27 @@ def normalised_normal_displacement(branch_a, branch_b, strain, *, min_affine=0.0
         out = du / affine
     out[np.abs(affine) <= min_affine] = np.nan
     return out
+
+
+def interactions_normal_displacement(inter_a, inter_b, strain, *, kind="contact", rel_min=1e-2):
+    r"""dUn* (:func:`normalised_normal_displacement`) of the pairs present in both interaction
+    sets (matched by :func:`match_interactions`, selected by ``kind`` in state ``a``), for the
+    macroscopic strain increment ``strain`` (3, 3) between them, compression positive (e.g.
+    :math:`-(\mathrm{sym}(H_b H_a^{-1}) - I)` from two periodic cell matrices). Pairs with
+    :math:`|\varepsilon : l n| < ` ``rel_min`` :math:`\|\varepsilon\|_{max} |l|` are dropped.
+
+    Returns ``(dun, rows_a)``: (K,) values and their rows in ``inter_a``.
+    """
+    ra, rb = match_interactions(inter_a, inter_b, kind=kind)
+    if len(ra) == 0:
+        raise ValueError("inter_b: no pair of inter_a is present in inter_b")
+    la = np.asarray(inter_a["branch"], float)[ra]
+    lb = np.asarray(inter_b["branch"], float)[rb]
+    eps = _array("strain", strain, (3, 3))
+    d = normalised_normal_displacement(la, lb, eps)
+    small = np.abs(np.einsum("ij,ci,cj->c", eps, la, la)) / np.linalg.norm(la, axis=1)
+    keep = np.isfinite(d) & (small >= rel_min * np.abs(eps).max() * np.linalg.norm(la, axis=1))
+    return d[keep], ra[keep]
 
 
 # ====================================================================== strength

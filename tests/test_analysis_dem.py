@@ -1,0 +1,100 @@
+"""wetdem.analysis on a real small sheared sample (500 spheres, periodic, dry).
+
+Reference for the tolerances: measured on this sample (seeded), see the comments; each bound
+has a margin of about 2x over the worst value seen at axial strain 0.1-0.3.
+"""
+
+import numpy as np
+import pytest
+from conftest import compact, random_gas
+
+import wetdem as wd
+from wetdem import analysis as A
+
+
+@pytest.fixture(scope="module")
+def sheared():
+    # 500 spheres, radii 0.8-1.2 mm, linear contacts, mu = tan 30 deg, compacted to 10 kPa,
+    # then axial compression along z at 1e-5 per step with sigma_xx = sigma_yy = 10 kPa servo
+    mat = wd.Material.linear(young=50e6, stiffness_ratio=0.5, friction_angle=np.radians(30))
+    pos, r, edge = random_gas(500, 0.8e-3, 1.2e-3, solid_fraction=0.35, seed=1)
+    s = wd.Scene(pos, r, mat, wd.PeriodicCell(edge), local_damping=0.2)
+    compact(s, 10e3, tol=1e-3)
+    iso = A.scene_coordination(s)
+    rate = 1e-5 / s.timestep
+    s.set_strain_rate([0, 0, rate])  # sets all three axes; the servo below takes x and y back
+    for k in (0, 1):
+        s.set_stress_target(k, 10e3, gain=2.0, max_rate=0.05 / (2000 * s.timestep))
+    records, eps, chunk = [], 0.0, 2000
+    while eps < 0.3 - 1e-9:
+        before, h0 = s.interactions(), s.cell_matrix.copy()
+        s.run(chunk)
+        eps += rate * chunk * s.timestep
+        if eps < 0.1:
+            continue
+        f = s.cell_matrix @ np.linalg.inv(h0)
+        p, q = A.invariants(s.stress())
+        records.append(
+            {
+                "eps": eps,
+                "q/p": q / p,
+                "sff": A.scene_sff_stress(s),
+                "sff_2R": A.scene_sff_stress(s, use_branch_length=False),
+                "aniso": A.network_anisotropy(s),
+                "dun": A.interactions_normal_displacement(
+                    before, s.interactions(), -(0.5 * (f + f.T) - np.eye(3))
+                )[0],
+            }
+        )
+    return s, iso, records
+
+
+def test_sff_reproduces_love_stress(sheared):
+    # reference: Love stress of the scene (scene.stress()); SFF = seed 004 eq. 14.
+    # Measured (500 spheres, eps 0.1-0.3, rate 5e-6/step run): |err p| <= 3.9 %, |err q| <= 4.5 %
+    # with mean branch lengths; <= 5.7 % / 6.4 % with seed 004's 2 Rbar. Bounds 8 % and 12 %.
+    _, _, records = sheared
+    errs = np.array([[r["sff"]["err_p"], r["sff"]["err_q"]] for r in records])
+    errs_2r = np.array([[r["sff_2R"]["err_p"], r["sff_2R"]["err_q"]] for r in records])
+    print("SFF max |err p|, |err q| (branch, 2Rbar):", np.abs(errs).max(0), np.abs(errs_2r).max(0))
+    assert np.abs(errs).max() < 0.08
+    assert np.abs(errs_2r).max() < 0.12
+    # the contact-part SFF of a dry sample is the total; no capillary part
+    r = records[-1]["sff"]
+    np.testing.assert_array_equal(r["capillary"], 0)
+    np.testing.assert_allclose(r["love_contact"], r["love_total"])
+
+
+def test_anisotropy_sum_predicts_q_over_p(sheared):
+    # reference: seed 002, q/p ~ (2/5)(a_c + a_n + a_t + a_l); measured on this sample:
+    # relative deviation <= 9.3 % (max abs 0.072) at eps 0.1-0.3; bound 20 %.
+    _, _, records = sheared
+    qp = np.array([r["q/p"] for r in records])
+    pred = np.array([r["aniso"].q_over_p for r in records])
+    print("q/p", qp.round(3), "\n(2/5)sum a", pred.round(3))
+    assert np.all(qp > 0.4)  # sheared, not isotropic
+    assert np.abs(pred / qp - 1).max() < 0.20
+    a = records[-1]["aniso"].scalars
+    assert a["a_c"] > 0 and a["a_n"] > 0  # contacts and forces aligned with the loading axis
+
+
+def test_coordination_and_displacements_on_sample(sheared):
+    # reference: physics-reference §6.8 windows for dense mu = 0.5 packings (Z_m ~ 4-5.5) and
+    # the definitions: Z_m >= Z when rattlers are removed; floaters are a subset of rattlers.
+    # Measured: isotropic Z = 3.97, Z_m = 4.44, rattlers 10.6 %, P0 = 10.6 %.
+    s, iso, records = sheared
+    sh = A.scene_coordination(s)
+    print("iso", {k: iso[k] for k in ("z_contact", "z_mechanical", "rattler_fraction")})
+    print("sheared", {k: sh[k] for k in ("z_contact", "z_mechanical", "rattler_fraction")})
+    for c in (iso, sh):
+        assert 3.5 < c["z_mechanical"] < 6.0
+        assert c["z_mechanical"] >= c["z_contact"]
+        assert c["floaters"] <= c["rattler_fraction"] + 1e-12
+        assert c["z_contact"] == pytest.approx(s.coordination_number() if c is sh else 3.968)
+    # dUn* (seed 001 fig. 7) of persistent contacts: finite, spread around values << 1 for
+    # persisting contacts of a sheared dense packing (measured median 0.03 over a 1 % step)
+    dun = np.concatenate([r["dun"] for r in records])
+    med = float(np.median(dun))
+    print("dUn* median", med, "quartiles", np.percentile(dun, [25, 75]))
+    assert dun.size > 1000 and np.all(np.isfinite(dun))
+    assert abs(med) < 0.5
