@@ -14,6 +14,12 @@ from wetdem import analysis as A
 
 @pytest.fixture(scope="module")
 def sheared():
+    # one thread: on the 2 shared cores OpenMP oversubscription made this 8x slower
+    with wd.num_threads(1):
+        return _shear()
+
+
+def _shear():
     # 500 spheres, radii 0.8-1.2 mm, linear contacts, mu = tan 30 deg, compacted to 10 kPa,
     # then axial compression along z at 1e-5 per step with sigma_xx = sigma_yy = 10 kPa servo
     mat = wd.Material.linear(young=50e6, stiffness_ratio=0.5, friction_angle=np.radians(30))
@@ -51,8 +57,8 @@ def sheared():
 
 def test_sff_reproduces_love_stress(sheared):
     # reference: Love stress of the scene (scene.stress()); SFF = seed 004 eq. 14.
-    # Measured (500 spheres, eps 0.1-0.3, rate 5e-6/step run): |err p| <= 3.9 %, |err q| <= 4.5 %
-    # with mean branch lengths; <= 5.7 % / 6.4 % with seed 004's 2 Rbar. Bounds 8 % and 12 %.
+    # Measured (this sample, 11 states at eps 0.1-0.3): |err p| <= 5.0 %, |err q| <= 4.5 % with
+    # mean branch lengths; <= 6.7 % / 6.4 % with seed 004's 2 Rbar. Bounds 8 % and 12 %.
     _, _, records = sheared
     errs = np.array([[r["sff"]["err_p"], r["sff"]["err_q"]] for r in records])
     errs_2r = np.array([[r["sff_2R"]["err_p"], r["sff_2R"]["err_q"]] for r in records])
@@ -67,13 +73,13 @@ def test_sff_reproduces_love_stress(sheared):
 
 def test_anisotropy_sum_predicts_q_over_p(sheared):
     # reference: seed 002, q/p ~ (2/5)(a_c + a_n + a_t + a_l); measured on this sample:
-    # relative deviation <= 9.3 % (max abs 0.072) at eps 0.1-0.3; bound 20 %.
+    # prediction 0.66-0.96 vs q/p 0.67-0.92, relative deviation <= 6 % at eps 0.1-0.3; bound 12 %.
     _, _, records = sheared
     qp = np.array([r["q/p"] for r in records])
     pred = np.array([r["aniso"].q_over_p for r in records])
     print("q/p", qp.round(3), "\n(2/5)sum a", pred.round(3))
     assert np.all(qp > 0.4)  # sheared, not isotropic
-    assert np.abs(pred / qp - 1).max() < 0.20
+    assert np.abs(pred / qp - 1).max() < 0.12
     a = records[-1]["aniso"].scalars
     assert a["a_c"] > 0 and a["a_n"] > 0  # contacts and forces aligned with the loading axis
 
@@ -81,7 +87,8 @@ def test_anisotropy_sum_predicts_q_over_p(sheared):
 def test_coordination_and_displacements_on_sample(sheared):
     # reference: physics-reference §6.8 windows for dense mu = 0.5 packings (Z_m ~ 4-5.5) and
     # the definitions: Z_m >= Z when rattlers are removed; floaters are a subset of rattlers.
-    # Measured: isotropic Z = 3.97, Z_m = 4.44, rattlers 10.6 %, P0 = 10.6 %.
+    # Measured: isotropic Z = 3.97, Z_m = 4.44, rattlers 10.6 % (all floaters, P0 = 10.6 %);
+    # sheared (eps 0.3) Z = 4.13, Z_m = 4.44, rattlers 7.4 %.
     s, iso, records = sheared
     sh = A.scene_coordination(s)
     print("iso", {k: iso[k] for k in ("z_contact", "z_mechanical", "rattler_fraction")})
@@ -90,9 +97,9 @@ def test_coordination_and_displacements_on_sample(sheared):
         assert 3.5 < c["z_mechanical"] < 6.0
         assert c["z_mechanical"] >= c["z_contact"]
         assert c["floaters"] <= c["rattler_fraction"] + 1e-12
-        assert c["z_contact"] == pytest.approx(s.coordination_number() if c is sh else 3.968)
-    # dUn* (seed 001 fig. 7) of persistent contacts: finite, spread around values << 1 for
-    # persisting contacts of a sheared dense packing (measured median 0.03 over a 1 % step)
+    assert sh["z_contact"] == pytest.approx(s.coordination_number(), rel=1e-12)
+    # dUn* (seed 001 fig. 7) of contacts persisting over a 2 % axial step: finite, spread
+    # around values << 1 (measured median 0.012, quartiles -0.10 / 0.15)
     dun = np.concatenate([r["dun"] for r in records])
     med = float(np.median(dun))
     print("dUn* median", med, "quartiles", np.percentile(dun, [25, 75]))
