@@ -18,7 +18,10 @@ Contents
   :func:`plot_orientation`;
 * topology: :func:`coordination`, :func:`mechanical_coordination`, :func:`floaters_fraction`,
   :func:`bonds_per_particle`;
-* kinematics: :func:`normalised_normal_displacement` (seed 001 fig. 7);
+* kinematics: :func:`normalised_normal_displacement` (seed 001 fig. 7),
+  :func:`interactions_normal_displacement` (two ``interactions()`` sets);
+* Scene / dict wrappers: :func:`network`, :func:`network_anisotropy`,
+  :func:`scene_sff_stress` (SFF beside the Love stress), :func:`scene_coordination`;
 * strength: :func:`mohr_coulomb_pq` (seed 002), :func:`mohr_coulomb_kf` (seed 004 eqs. 6, 10),
   :func:`steady_state`, :func:`peak`, :func:`bishop_chi`, :func:`chi_wang_li_yu`,
   :func:`chi_dem`, :func:`effective_stress_cohesion` (seed 002 eq. 1),
@@ -312,12 +315,12 @@ class Anisotropy:
         """Prediction (2/5)(a_c + a_n + a_t + a_l) of q/p (seed 002, §6.6)."""
         return 0.4 * self.sum
 
-    def stress_estimate(self, n_particles_volume_factor: float) -> np.ndarray:
+    def stress_estimate(self, contacts_per_volume: float) -> np.ndarray:
         r"""Stress (3, 3) from the anisotropies, first order:
         :math:`\sigma \approx \frac{M l_0 f_0}{3V}[\delta + \frac25 (a_c+a_n+a_t+a_l)]`;
         pass ``M / V`` (contacts per volume [1/m^3])."""
         a = self.a_c + self.a_n + self.a_t + self.a_l
-        return n_particles_volume_factor * self.l0 * self.f0 / 3.0 * (_I3 + 0.4 * a)
+        return contacts_per_volume * self.l0 * self.f0 / 3.0 * (_I3 + 0.4 * a)
 
 
 def anisotropy(normals, forces, branch=None, *, axis: int = 2) -> Anisotropy:
