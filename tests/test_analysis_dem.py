@@ -111,3 +111,40 @@ def test_coordination_and_displacements_on_sample(sheared):
     print("dUn* median", med, "quartiles", np.percentile(dun, [25, 75]))
     assert dun.size > 1000 and np.all(np.isfinite(dun))
     assert abs(med) < 0.5
+
+
+@pytest.mark.slow
+def test_mohr_coulomb_fit_on_dem_triaxial():
+    # reference: physics-reference §6.7 (p-q and K_f fits of the same triaxial-compression
+    # steady states must agree) and §6.8 windows. Measured (3 confinements 10/20/40 kPa,
+    # average over eps 0.2-0.4, 500 spheres): phi = 19.33 deg both ways, c = 0.51 kPa
+    # (dry: a rate/size artefact), R^2 = 0.9998. ~40 s on one thread.
+    p, q, s1, s3 = [], [], [], []
+    with wd.num_threads(1):
+        for sig3 in (10e3, 20e3, 40e3):
+            mat = wd.Material.linear(young=50e6, stiffness_ratio=0.5, friction_angle=np.radians(30))
+            pos, r, edge = random_gas(500, 0.8e-3, 1.2e-3, solid_fraction=0.35, seed=1)
+            s = wd.Scene(pos, r, mat, wd.PeriodicCell(edge), local_damping=0.2)
+            compact(s, sig3, tol=1e-3)
+            rate = 1e-5 / s.timestep
+            s.set_strain_rate([0, 0, rate])
+            for k in (0, 1):
+                s.set_stress_target(k, sig3, gain=20 * rate, max_rate=5 * rate)
+            eps, strain, stresses = 0.0, [], []
+            while eps < 0.4 - 1e-9:
+                s.run(1000)
+                eps += rate * 1000 * s.timestep
+                strain.append(eps)
+                stresses.append(s.stress())
+            sig, _, _ = A.steady_state(strain, np.array(stresses), window=(0.2, 0.4))
+            p.append(np.trace(sig) / 3)
+            q.append(sig[2, 2] - 0.5 * (sig[0, 0] + sig[1, 1]))
+            s1.append(sig[2, 2])
+            s3.append(0.5 * (sig[0, 0] + sig[1, 1]))
+    pq, kf = A.mohr_coulomb_pq(p, q), A.mohr_coulomb_kf(s1, s3)
+    print("p-q", pq.phi_deg, pq.c, pq.r2, "K_f", kf.phi_deg, kf.c, kf.r2)
+    np.testing.assert_allclose(s3, [10e3, 20e3, 40e3], rtol=0.05)
+    assert pq.phi_deg == pytest.approx(kf.phi_deg, abs=0.1)
+    assert pq.c == pytest.approx(kf.c, abs=50.0)
+    assert 15 < pq.phi_deg < 30 and pq.r2 > 0.99
+    assert abs(pq.c) < 0.1 * min(p)  # dry: cohesion small against the stresses
