@@ -1,8 +1,8 @@
 """The main job: a small wet triaxial compression test in a periodic cell.
 
 Builds a 1000-sphere packing (seed 003's grains: Y = 50 MPa, P = 0.5, phi = 30 degrees, radii
-0.8-1.2 mm), compacts it isotropically to 10 kPa, wets it with exact (tabulated Young-Laplace)
-bridges at a suction of 1500 Pa (s R / gamma ~ 20) on the wetting path, then shears it at
+40-60 um, a silt), compacts it isotropically to 10 kPa, wets it with exact (tabulated
+Young-Laplace) bridges at a suction s = 20 gamma / R (29 kPa) on the wetting path, then shears it at
 constant lateral stress and inertial number 1e-3 to 15 % axial strain. Prints the peak deviator
 stress, the friction-angle estimates (apparent, from total stresses with c = 0; and from the
 contact stresses, the "effective" ones) and the capillary share; saves the curves to
@@ -42,7 +42,7 @@ def gas(n, r_min, r_max, solid_fraction, seed):
 def main(
     n=1000,
     confining=10e3,
-    suction=1500.0,
+    suction=None,
     axial_strain=0.15,
     inertial_number=1e-3,
     out="triaxial.png",
@@ -50,10 +50,13 @@ def main(
 ):
     t0 = time.time()
     grains = wd.Material.linear(young=50e6, stiffness_ratio=0.5, friction_angle=np.radians(30))
-    pos, radii, edge = gas(n, 0.8e-3, 1.2e-3, 0.3, seed=1)
+    pos, radii, edge = gas(n, 40e-6, 60e-6, 0.3, seed=1)
+    if suction is None:  # dimensionless suction s R / gamma = 20
+        suction = 20 * 0.0728 / float(np.mean(radii))
     s = wd.Scene(pos, radii, grains, wd.PeriodicCell(edge), local_damping=0.2)
+    fast = 0.5 / (1000 * s.timestep)  # servo rates scaled to the time step: 5e-4 strain/step max
     for k in range(3):
-        s.set_stress_target(k, confining, gain=1.0, max_rate=0.5 / (1000 * s.timestep))
+        s.set_stress_target(k, confining, gain=fast, max_rate=fast)
     while True:
         s.run(2000)
         ok = np.all(np.abs(np.diag(s.stress()) / confining - 1) < 0.01)
@@ -76,10 +79,10 @@ def main(
     d = 2 * float(np.mean(radii))
     rate = inertial_number / (d * np.sqrt(grains.density / confining))
     s.set_strain_rate([0.0, 0.0, rate])  # axis 2 compressed
-    for k in (0, 1):
-        s.set_stress_target(k, confining, gain=2.0, max_rate=10 * rate)
+    for k in (0, 1):  # servo gain ~100 x the axial rate holds sigma3 within 1 % (measured)
+        s.set_stress_target(k, confining, gain=100 * rate, max_rate=10 * rate)
     h0 = s.cell_matrix[2, 2]
-    strain, q, qc, qcap, s1c, s3c = [], [], [], [], [], []
+    strain, q, qc, qcap, s1c, s3c, lateral = [], [], [], [], [], [], []
     while True:
         s.run(200)
         sig, con, cap = s.stress(), s.stress("contact"), s.stress("capillary")
@@ -90,6 +93,7 @@ def main(
         qcap.append(cap[2, 2] - 0.5 * (cap[0, 0] + cap[1, 1]))
         s1c.append(con[2, 2])
         s3c.append(0.5 * (con[0, 0] + con[1, 1]))
+        lateral.append(max(abs(sig[0, 0] / confining - 1), abs(sig[1, 1] / confining - 1)))
         if eps >= axial_strain:
             break
     strain, q, qc, qcap, s1c, s3c = map(np.asarray, (strain, q, qc, qcap, s1c, s3c))
@@ -98,6 +102,7 @@ def main(
     phi = np.degrees(np.arcsin((s1 - s3) / (s1 + s3)))
     phi_c = np.degrees(np.arcsin((s1c[k] - s3c[k]) / (s1c[k] + s3c[k])))
     print(f"peak deviator stress q = {q[k] / 1e3:.2f} kPa at axial strain {strain[k]:.3f}")
+    print(f"lateral stress held within {100 * max(lateral[5:]):.2f} % of {confining:.0f} Pa")
     print(f"friction angle estimate (peak, total stresses, c = 0): {phi:.1f} degrees")
     if not dry:
         print(f"friction angle from the contact stresses at peak: {phi_c:.1f} degrees")

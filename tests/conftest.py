@@ -34,11 +34,13 @@ def random_gas(n, r_min, r_max, *, solid_fraction=0.1, periodic=True, seed=0, ma
     return pos[perm], radii[perm], edge
 
 
-def compact(scene, stress, *, tol=1e-3, max_steps=200000, chunk=2000, gain=2.0, max_rate=None):
+def compact(scene, stress, *, tol=1e-3, max_steps=200000, chunk=2000, gain=None, max_rate=None):
     """Servo all three axes to an isotropic stress [Pa] until the stress is within 1 % and the
-    unbalanced force ratio below ``tol``. Returns the steps used."""
-    if max_rate is None:
-        max_rate = 0.05 / (chunk * scene.timestep)
+    unbalanced force ratio below ``tol``. Returns the steps used. Servo rates default to the
+    time scale of the scene (at most 5e-4 strain per step)."""
+    fast = 0.5 / (1000 * scene.timestep)
+    max_rate = fast if max_rate is None else max_rate
+    gain = fast if gain is None else gain
     for k in range(3):
         scene.set_stress_target(k, stress, gain=gain, max_rate=max_rate)
     done = 0

@@ -38,6 +38,7 @@ def test_love_equals_wall_stress():
     pos, r, edge = random_gas(800, 0.8e-3, 1.2e-3, solid_fraction=0.3, seed=4, periodic=False)
     s = wd.Scene(pos, r, mat, wd.WallBox([0, 0, 0], [edge] * 3), local_damping=0.2)
     for k in range(3):
+        # walls respond to the wall forces directly: a gentler servo than the periodic cell's
         s.set_stress_target(k, 10e3, gain=1.0, max_rate=0.05 / (2000 * s.timestep))
     for _ in range(100):
         s.run(2000)

@@ -193,6 +193,11 @@ def test_wet_packing_stress_split(wet_packing):
     assert p_cap < 0  # capillary forces pull: tension
     dev = cap - p_cap * np.eye(3)
     assert np.abs(dev).max() < 0.05 * abs(p_cap)  # measured: ~1 %
+    # seed 000's Psi is near zero for an isotropic state, and p, q of each part are consistent
+    assert abs(wd.analysis.capillary_anisotropy(cap)) < 0.05
+    p_tot, _ = wd.analysis.invariants(tot)
+    p_con, _ = wd.analysis.invariants(cont)
+    assert p_tot == pytest.approx(p_con + p_cap, rel=1e-12)
     # Love-Weber mean capillary stress = sum F L / (3 V) (physics-reference 6.1)
     inter = s.interactions()
     b = inter["bridge"]
@@ -202,13 +207,24 @@ def test_wet_packing_stress_split(wet_packing):
     )
 
 
-def test_wet_packing_homogenised_vs_dem(wet_packing):
+@pytest.mark.parametrize("suction", [500.0, 2000.0, 20000.0])
+def test_wet_packing_homogenised_vs_dem(wet_packing, suction):
     # reference: physics-reference 7.2 says the homogenised capillary stress equals the DEM
     # (Love) one for exact bridges; with the table law they agree to interpolation accuracy
-    # plus the overlap of touching pairs (bridges evaluated at D = 0): measured 4e-4
+    # plus the overlap of touching pairs (bridges evaluated at D = 0): measured 4e-4 at
+    # s = 2 kPa. Seed 003 reports a drift growing with Sr (40-50 % at Sr = 15 %); wetdem's
+    # complete expression shows none across Sr (the identity holds bridge by bridge, in or
+    # out of equilibrium).
     s = wet_packing
-    hom = s.capillary_stress_homogenised()["stress"]
-    love = s.stress("capillary")
+    s.set_suction(suction)
+    try:
+        s.run(0)
+        hom = s.capillary_stress_homogenised()["stress"]
+        love = s.stress("capillary")
+        assert s.hydraulic_state()["n_bridges"] > 0
+    finally:
+        s.set_suction(2000.0)
+        s.run(0)
     assert np.abs(hom - love).max() < 3e-3 * np.abs(np.trace(love) / 3)
 
 
@@ -235,9 +251,9 @@ def test_volume_control_conserves_liquid_through_rupture():
     s.wet(wd.Water("willett", water_content=0.01))
     total0 = s.hydraulic_state()
     total0 = total0["liquid_volume"] + total0["free_liquid_volume"]
-    broke = formed = False
     n0 = s.hydraulic_state()["n_bridges"]
-    for rate in (-20.0, 20.0):
+    free = {}
+    for rate in (-20.0, 20.0):  # expand (bridges break), then recompress (bridges form)
         s.set_strain_rate([rate] * 3)
         for _ in range(6):
             s.run(400)
@@ -245,10 +261,9 @@ def test_volume_control_conserves_liquid_through_rupture():
             np.testing.assert_allclose(
                 st["liquid_volume"] + st["free_liquid_volume"], total0, rtol=1e-12
             )
-            broke |= st["free_liquid_volume"] > 0
-            formed |= rate > 0 and st["n_bridges"] > 0 and st["free_liquid_volume"] < broke_free
-            if rate < 0:
-                broke_free = st["free_liquid_volume"]
+        free[rate] = st["free_liquid_volume"]
+    broke = free[-20.0] > 0
+    formed = free[20.0] < free[-20.0]
     assert broke, "the expansion should have broken bridges"
     assert st["n_bridges"] > 0 and n0 > 0
     assert formed, "recompression should have formed bridges from free liquid"

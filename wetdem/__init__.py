@@ -7,7 +7,7 @@ stresses and strains compression positive.
 
 from importlib.metadata import PackageNotFoundError, version
 
-from . import _core, capillary, io
+from . import _core, analysis, capillary, io
 from .domain import PeriodicCell, WallBox
 from .errors import SimulationError
 from .materials import Material
@@ -32,6 +32,7 @@ __all__ = [
     "get_num_threads",
     "set_num_threads",
     "num_threads",
+    "analysis",
     "capillary",
     "io",
 ]

@@ -764,6 +764,26 @@ def invariants(stress) -> tuple[float, float]:
     return float(np.trace(s) / 3.0), float(math.sqrt(1.5 * np.sum(d * d)))
 
 
+def capillary_anisotropy(stress_capillary, axis: int = 2) -> float:
+    r"""Seed 000's anisotropy measure of the capillary stress,
+
+    .. math:: \Psi = 2\,\frac{\sigma_1^{cap} - \sigma_2^{cap}}{\sigma_1^{cap} + \sigma_2^{cap}}
+
+    with :math:`\sigma_1^{cap}` the component along ``axis`` (the axial direction of a triaxial
+    test) and :math:`\sigma_2^{cap}` the mean of the two lateral ones. 0 for a spherical
+    (Bishop-like, :math:`\chi s\,\mathbf I`) capillary stress. (3, 3) input [Pa], either sign
+    convention (the ratio does not depend on it).
+    """
+    s = _sym(_array("stress_capillary", stress_capillary, (3, 3)))
+    if axis not in (0, 1, 2):
+        raise ValueError(f"axis must be 0, 1 or 2, got {axis!r}")
+    lat = [k for k in range(3) if k != axis]
+    s1, s2 = s[axis, axis], 0.5 * (s[lat[0], lat[0]] + s[lat[1], lat[1]])
+    if s1 + s2 == 0:
+        raise ValueError("stress_capillary: sigma1 + sigma2 = 0, Psi is undefined")
+    return float(2.0 * (s1 - s2) / (s1 + s2))
+
+
 @dataclass
 class MohrCoulombFit:
     """Result of a Mohr-Coulomb fit.
