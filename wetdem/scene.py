@@ -44,6 +44,22 @@ def estimate_timestep(radii, material: Material, coordination: int = 12) -> floa
     return math.pi * rmin * math.sqrt(material.density / g) / (0.1631 * nu + 0.8766)
 
 
+def _apply_material(core, material: Material) -> None:
+    tan_phi = math.tan(material.friction_angle)
+    if material.law == "linear":
+        beta = material.damping_ratio
+        core.set_linear(material.young, material.stiffness_ratio, tan_phi, beta)
+    elif material.law == "hertz_mindlin":
+        core.set_hertz_mindlin(
+            material.effective_modulus,
+            material.effective_shear_modulus,
+            tan_phi,
+            material.damping_ratio,
+        )
+    else:
+        raise ValueError(f"material.law: unknown contact law {material.law!r}")
+
+
 class Scene:
     """Spheres in a periodic cell or a wall box, with one contact law.
 
@@ -131,19 +147,7 @@ class Scene:
             core.set_walls(domain.lower, domain.upper)
         else:
             raise TypeError("domain must be a wetdem.PeriodicCell or a wetdem.WallBox")
-        tan_phi = math.tan(material.friction_angle)
-        if material.law == "linear":
-            beta = material.damping_ratio
-            core.set_linear(material.young, material.stiffness_ratio, tan_phi, beta)
-        elif material.law == "hertz_mindlin":
-            core.set_hertz_mindlin(
-                material.effective_modulus,
-                material.effective_shear_modulus,
-                tan_phi,
-                material.damping_ratio,
-            )
-        else:
-            raise ValueError(f"material.law: unknown contact law {material.law!r}")
+        _apply_material(core, material)
         if velocities is not None:
             core.set_state("velocities", v.array("velocities", velocities, (n, 3)))
         if angular_velocities is not None:
@@ -179,6 +183,25 @@ class Scene:
                 "initial contact network (Gershgorin bound)"
             )
         core.dt = timestep
+
+    def set_material(self, material: Material) -> None:
+        """Switch the contact parameters (e.g. the friction used during compaction, seed 004).
+
+        The law family and density must stay those of the scene (masses are kept); the time
+        step is re-checked against the new stiffness.
+        """
+        if not isinstance(material, Material):
+            raise TypeError(f"material must be a wetdem.Material, got {type(material).__name__}")
+        if material.law != self.material.law or material.density != self.material.density:
+            raise ValueError("material: the law and density cannot change in a scene")
+        _apply_material(self._core, material)
+        self.material = material
+        limit = estimate_timestep(self.radii, material, coordination=1)
+        if self.timestep > limit:
+            raise ValueError(
+                f"material: the time step {self.timestep:.4g} s is past the new stability "
+                f"limit {limit:.4g} s"
+            )
 
     # ---------------------------------------------------------------- running
     def run(self, steps: int, *, progress: bool = False, chunk: int = 1000) -> Scene:
