@@ -203,6 +203,72 @@ class Scene:
                 f"limit {limit:.4g} s"
             )
 
+    # ---------------------------------------------------------------- checkpoints
+    _CHECKPOINT_FORMAT = 1
+
+    def save(self, path) -> None:
+        """Write an exact checkpoint (``.npz``): every field of the state, interaction history
+        and bridge state included. :meth:`load` continues it bit-identically (same thread
+        count, same wetdem version)."""
+        import json
+
+        state = dict(_core.checkpoint_save(self._core))
+        meta = {
+            "format": self._CHECKPOINT_FORMAT,
+            "version": _core.__version__,
+            "material": dataclasses.asdict(self.material),
+            "water": dataclasses.asdict(self.water) if getattr(self, "water", None) else None,
+        }
+        if isinstance(self.domain, PeriodicCell):
+            meta["domain"] = {"kind": "periodic", "matrix": self.domain.matrix.tolist()}
+        else:
+            meta["domain"] = {
+                "kind": "walls",
+                "lower": self.domain.lower.tolist(),
+                "upper": self.domain.upper.tolist(),
+            }
+        state["t_wet"] = np.array(state["t_wet"])
+        np.savez(path, meta=np.array(json.dumps(meta)), **state)
+
+    @classmethod
+    def load(cls, path) -> Scene:
+        """Read a checkpoint written by :meth:`save`."""
+        import json
+
+        with np.load(path, allow_pickle=False) as z:
+            meta = json.loads(str(z["meta"]))
+            state = {k: z[k] for k in z.files if k != "meta"}
+        if meta.get("format") != cls._CHECKPOINT_FORMAT:
+            raise ValueError(f"path: unsupported checkpoint format {meta.get('format')!r}")
+        if meta.get("version") != _core.__version__:
+            import warnings
+
+            warnings.warn(
+                f"checkpoint written by wetdem {meta.get('version')}, loading with "
+                f"{_core.__version__}: continuation may not be bit-identical",
+                stacklevel=2,
+            )
+        self = cls.__new__(cls)
+        self.material = Material(**meta["material"])
+        dom = meta["domain"]
+        if dom["kind"] == "periodic":
+            self.domain = PeriodicCell(np.array(dom["matrix"]))
+        else:
+            self.domain = WallBox(dom["lower"], dom["upper"])
+        table = None
+        if meta["water"] is not None:
+            self.water = Water(**meta["water"])
+            if self.water.law == "young_laplace_table":
+                from . import capillary
+
+                table = capillary.get_table(self.water.contact_angle, self.water.resolution)
+        self._table = table
+        state["t_wet"] = int(state["t_wet"])
+        core = _core.Scene()
+        _core.checkpoint_load(core, state, table)
+        self._core = core
+        return self
+
     # ---------------------------------------------------------------- running
     def run(self, steps: int, *, progress: bool = False, chunk: int = 1000) -> Scene:
         """Advance ``steps`` time steps (GIL released). Raises SimulationError on blow-up.

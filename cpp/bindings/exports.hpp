@@ -6,4 +6,5 @@ namespace wetdem::bindings {
 void export_threads(pybind11::module_& m);
 void export_scene(pybind11::module_& m);
 void export_capillary(pybind11::module_& m);
+void export_checkpoint(pybind11::module_& m);
 }  // namespace wetdem::bindings

@@ -29,6 +29,8 @@ struct StepTimers {
   double neighbours = 0, forces = 0, integration = 0;  // seconds, cumulated
 };
 
+struct SceneCheckpoint;
+
 class Scene {
  public:
   Particles p;
@@ -86,6 +88,7 @@ class Scene {
   double bridge_reach() const;
 
  private:
+  friend struct SceneCheckpoint;  // the bindings' exact save/load of every field
   bool forces_valid_ = false;
   bool force_rebuild_ = false;
   std::vector<double> pos_at_build_;
