@@ -1,4 +1,8 @@
 cmake_minimum_required(VERSION 3.18)
+if(NOT DEFINED SKBUILD_PROJECT_VERSION)  # a plain CMake build (e.g. the sanitizer job)
+  file(STRINGS "${CMAKE_CURRENT_SOURCE_DIR}/pyproject.toml" _v REGEX "^version = ")
+  string(REGEX REPLACE "^version = \"([^\"]+)\".*" "\\1" SKBUILD_PROJECT_VERSION "${_v}")
+endif()
 project(wetdem LANGUAGES CXX VERSION ${SKBUILD_PROJECT_VERSION})
 
 option(WETDEM_OPENMP "Build with OpenMP threading" ON)
