@@ -43,7 +43,9 @@ struct SceneCheckpoint {
       for (int c = 0; c < 3; ++c) m(r, c) = v[3 * r + c];
     return m;
   }
-  static py::array_t<double> vec(const Vec3& x) { return arr(std::vector<double>{x[0], x[1], x[2]}); }
+  static py::array_t<double> vec(const Vec3& x) {
+    return arr(std::vector<double>{x[0], x[1], x[2]});
+  }
   static Vec3 vec_of(const py::dict& d, const char* key) {
     std::vector<double> v;
     get(d, key, v);
@@ -66,25 +68,41 @@ struct SceneCheckpoint {
     d["p_inv_inertia"] = arr(p.inv_inertia);
     std::vector<double> sc = {static_cast<double>(s.periodic),
                               static_cast<double>(static_cast<int>(s.model)),
-                              s.linear.young, s.linear.stiffness_ratio, s.linear.tan_phi,
-                              s.linear.beta, s.hertz.e_star, s.hertz.g_star, s.hertz.tan_phi,
-                              s.hertz.beta, s.dt, s.local_damping,
-                              static_cast<double>(s.rotations), static_cast<double>(s.track_energy),
-                              static_cast<double>(s.check_stability), s.nparams.skin,
-                              s.nparams.range, s.nparams.wall_range, s.user_range,
-                              static_cast<double>(s.step_count), s.time,
-                              static_cast<double>(s.rebuilds), s.energy.friction,
-                              s.energy.viscous, s.energy.local_damping, s.energy.boundary_work,
+                              s.linear.young,
+                              s.linear.stiffness_ratio,
+                              s.linear.tan_phi,
+                              s.linear.beta,
+                              s.hertz.e_star,
+                              s.hertz.g_star,
+                              s.hertz.tan_phi,
+                              s.hertz.beta,
+                              s.dt,
+                              s.local_damping,
+                              static_cast<double>(s.rotations),
+                              static_cast<double>(s.track_energy),
+                              static_cast<double>(s.check_stability),
+                              s.nparams.skin,
+                              s.nparams.range,
+                              s.nparams.wall_range,
+                              s.user_range,
+                              static_cast<double>(s.step_count),
+                              s.time,
+                              static_cast<double>(s.rebuilds),
+                              s.energy.friction,
+                              s.energy.viscous,
+                              s.energy.local_damping,
+                              s.energy.boundary_work,
                               static_cast<double>(s.forces_valid_),
-                              static_cast<double>(s.force_rebuild_), s.max_cut_};
+                              static_cast<double>(s.force_rebuild_),
+                              s.max_cut_};
     d["scalars"] = arr(sc);
     d["gravity"] = vec(s.gravity);
     d["cell_h"] = mat(s.cell.h);
     d["cell_L"] = mat(s.cell.L);
-    d["walls"] = arr(std::vector<double>{s.walls.lo[0], s.walls.lo[1], s.walls.lo[2],
-                                         s.walls.hi[0], s.walls.hi[1], s.walls.hi[2],
-                                         s.walls.vlo[0], s.walls.vlo[1], s.walls.vlo[2],
-                                         s.walls.vhi[0], s.walls.vhi[1], s.walls.vhi[2]});
+    d["walls"] =
+        arr(std::vector<double>{s.walls.lo[0], s.walls.lo[1], s.walls.lo[2], s.walls.hi[0],
+                                s.walls.hi[1], s.walls.hi[2], s.walls.vlo[0], s.walls.vlo[1],
+                                s.walls.vlo[2], s.walls.vhi[0], s.walls.vhi[1], s.walls.vhi[2]});
     d["wall_force"] = arr(std::vector<double>(s.walls.force.begin(), s.walls.force.end()));
     std::vector<double> ctl;
     for (const auto& a : s.control.axis) {
@@ -117,8 +135,7 @@ struct SceneCheckpoint {
     d["wet_scalars"] = arr(std::vector<double>{
         static_cast<double>(static_cast<int>(s.wet.model)), static_cast<double>(s.wet.drying),
         s.wet.suction, s.wet.min_bridge_volume, s.wet.young_laplace.gamma,
-        s.wet.young_laplace.theta, s.wet.constant.f0, s.wet.constant.delta_max,
-        s.wet.richefeu.c});
+        s.wet.young_laplace.theta, s.wet.constant.f0, s.wet.constant.delta_max, s.wet.richefeu.c});
     d["wet_reservoir"] = arr(s.wet.reservoir);
     d["pos_at_build"] = arr(s.pos_at_build_);
     d["h_at_build"] = mat(s.h_at_build_);
@@ -225,16 +242,7 @@ struct SceneCheckpoint {
     wet.drying = ws[1] != 0;
     wet.suction = ws[2];
     wet.min_bridge_volume = ws[3];
-    const double gamma = ws[4], theta = ws[5];
-    wet.young_laplace = {gamma, theta};
-    wet.table = {gamma, table};
-    wet.toroidal = {gamma, theta};
-    wet.willett = {gamma, theta};
-    wet.willett_simple = {gamma, theta};
-    wet.rabinovich = {gamma, theta};
-    wet.soulie = {gamma, theta};
-    wet.richefeu = {gamma, theta, ws[8]};
-    wet.constant = {ws[6], ws[7]};
+    wet.set_parameters(ws[4], ws[5], table, ws[6], ws[7], ws[8]);
     if (wet.model == CapillaryModel::kYoungLaplaceTable && !table)
       throw std::invalid_argument("checkpoint: the young_laplace_table law needs its table");
     get(d, "wet_reservoir", wet.reservoir);
@@ -247,10 +255,9 @@ struct SceneCheckpoint {
     s.stress_now_ = mat_of(d, "stress_now");
     // consistency of the sizes that the loops index
     const size_t n = static_cast<size_t>(p.n), np = t.a.size();
-    if (p.pos.size() != 3 * n || p.vel.size() != 3 * n || p.mass.size() != n ||
-        t.b.size() != np || t.shear.size() != 3 * np || t.a_start.size() != n + 1 ||
-        t.b_start.size() != n + 1 || t.b_list.size() != np ||
-        (t.wet && (t.cap_force.size() != np || t.volume.size() != np)))
+    if (p.pos.size() != 3 * n || p.vel.size() != 3 * n || p.mass.size() != n || t.b.size() != np ||
+        t.shear.size() != 3 * np || t.a_start.size() != n + 1 || t.b_start.size() != n + 1 ||
+        t.b_list.size() != np || (t.wet && (t.cap_force.size() != np || t.volume.size() != np)))
       throw std::invalid_argument("checkpoint: inconsistent array sizes (corrupt file?)");
   }
 };

@@ -70,9 +70,7 @@ py::dict interactions(const Scene& s) {
     const Index i = s.pairs.a[k], j = s.pairs.b[k];
     A(k) = s.pairs.a[k];
     B(k) = s.pairs.b[k];
-    Vec3 d = wetdem::load3(s.p.pos.data(), j) - wetdem::load3(s.p.pos.data(), i);
-    Vec3 sh(s.pairs.shift[3 * k], s.pairs.shift[3 * k + 1], s.pairs.shift[3 * k + 2]);
-    if (s.periodic) d += s.cell.h * sh;
+    const Vec3 d = s.branch(k);
     const double dist = d.norm();
     for (int c = 0; c < 3; ++c) {
       S(k, c) = s.pairs.shift[3 * k + c];
@@ -196,15 +194,7 @@ void export_scene(py::module_& m) {
             using wetdem::CapillaryModel;
             auto& w = s.wet;
             w.drying = drying;
-            w.young_laplace = {gamma, theta};
-            w.table = {gamma, table};
-            w.toroidal = {gamma, theta};
-            w.willett = {gamma, theta};
-            w.willett_simple = {gamma, theta};
-            w.rabinovich = {gamma, theta};
-            w.soulie = {gamma, theta};
-            w.richefeu = {gamma, theta, richefeu_c};
-            w.constant = {f0, delta_max};
+            w.set_parameters(gamma, theta, table, f0, delta_max, richefeu_c);
             const std::pair<const char*, CapillaryModel> names[] = {
                 {"none", CapillaryModel::kNone},
                 {"young_laplace", CapillaryModel::kYoungLaplace},
@@ -269,10 +259,7 @@ void export_scene(py::module_& m) {
              Index made = 0;
              for (Index k = 0; k < s.pairs.size(); ++k) {
                const Index a = s.pairs.a[k], b = s.pairs.b[k];
-               Vec3 d = wetdem::load3(s.p.pos.data(), b) - wetdem::load3(s.p.pos.data(), a);
-               if (s.periodic)
-                 d += s.cell.h * Vec3(s.pairs.shift[3 * k], s.pairs.shift[3 * k + 1],
-                                      s.pairs.shift[3 * k + 2]);
+               const Vec3 d = s.branch(k);
                if (d.norm() < s.p.radius[a] + s.p.radius[b]) {
                  s.pairs.flags[k] |= wetdem::kBridge;
                  s.pairs.volume[k] = volume_per_bridge;

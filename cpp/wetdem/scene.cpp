@@ -3,8 +3,8 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
-#include <type_traits>
 #include <stdexcept>
+#include <type_traits>
 
 #include "reduce.hpp"
 
@@ -256,8 +256,8 @@ double Scene::bridge_reach() const {
     wet.visit([&](const auto& cap) {
       for (Index k = 0; k < pairs.size(); ++k)
         if (pairs.flags[k] & kBridge)
-          reach = std::max(reach, cap.rupture_distance(p.radius[pairs.a[k]],
-                                                       p.radius[pairs.b[k]], pairs.volume[k]));
+          reach = std::max(reach, cap.rupture_distance(p.radius[pairs.a[k]], p.radius[pairs.b[k]],
+                                                       pairs.volume[k]));
       // the most a new bridge could hold: all the free liquid of its two particles
       double vmax = 0.0;
       for (double v : wet.reservoir) vmax = std::max(vmax, v);
@@ -340,8 +340,8 @@ void Scene::kick_drift() {
   int bad = 0;
   const bool track = track_energy && local_damping > 0 && !damp_force_.empty();
   double work = 0;
-#pragma omp parallel for schedule(static) reduction(max : bad) reduction(+ : work) \
-    if (p.n > kReduceBlock)
+#pragma omp parallel for schedule(static) reduction(max : bad) \
+    reduction(+ : work) if (p.n > kReduceBlock)
   for (Index i = 0; i < p.n; ++i) {
     const Vec3 v0 = load3(p.vel.data(), i);
     const Vec3 v = v0 + (half * p.inv_mass[i]) * load3(p.force.data(), i);
@@ -529,13 +529,10 @@ Index Scene::run(Index n) {
 
 Mat3 Scene::love_stress(int part) const {
   const Index np = pairs.size();
-  const Mat3 h = cell.h;
   const bool wet_pairs = !pairs.cap_force.empty();
   auto tot = block_sum<9>(np, [&](Index k, std::array<double, 9>& acc) {
     if (part == 2 && !wet_pairs) return;  // no capillary forces in a dry scene
-    const Index a = pairs.a[k], b = pairs.b[k];
-    Vec3 d = load3(p.pos.data(), b) - load3(p.pos.data(), a);
-    if (periodic) d += h * Vec3(pairs.shift[3 * k], pairs.shift[3 * k + 1], pairs.shift[3 * k + 2]);
+    const Vec3 d = branch(k);
     Vec3 f = load3(pairs.force.data(), k);
     if (wet_pairs) {
       const Vec3 fc = (-pairs.cap_force[k] / d.norm()) * d;  // capillary force on b
@@ -617,13 +614,10 @@ Energy Scene::energies() const {
   e.kinetic_translational = kin[0];
   e.kinetic_rotational = kin[1];
   auto elastic = [&](const auto& law) {
-    const Mat3 h = cell.h;
     auto el = block_sum<2>(pairs.size(), [&](Index k, std::array<double, 2>& acc) {
       if (!(pairs.flags[k] & kInContact)) return;
       const Index a = pairs.a[k], b = pairs.b[k];
-      Vec3 d = load3(p.pos.data(), b) - load3(p.pos.data(), a);
-      if (periodic)
-        d += h * Vec3(pairs.shift[3 * k], pairs.shift[3 * k + 1], pairs.shift[3 * k + 2]);
+      const Vec3 d = branch(k);
       const double ov = p.radius[a] + p.radius[b] - d.norm();
       if (ov <= 0) return;
       acc[0] += law.normal_energy(ov, p.radius[a], p.radius[b]);
@@ -659,11 +653,9 @@ double Scene::gershgorin(const Law& law) const {
   // for solid spheres: 1 + m R^2 / I).
   const double rot_factor = rotations ? 3.5 : 1.0;
   std::vector<double> w2(static_cast<size_t>(p.n), 0.0);
-  const Mat3 h = cell.h;
   for (Index k = 0; k < pairs.size(); ++k) {
     const Index a = pairs.a[k], b = pairs.b[k];
-    Vec3 d = load3(p.pos.data(), b) - load3(p.pos.data(), a);
-    if (periodic) d += h * Vec3(pairs.shift[3 * k], pairs.shift[3 * k + 1], pairs.shift[3 * k + 2]);
+    const Vec3 d = branch(k);
     const double ov = p.radius[a] + p.radius[b] - d.norm();
     if (ov <= 0) continue;
     const double kc = std::max(law.kn_at(ov, p.radius[a], p.radius[b]),

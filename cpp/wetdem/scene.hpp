@@ -76,7 +76,14 @@ class Scene {
   Mat3 boundary_stress() const;      // walls: mean-stress theorem; periodic: face tractions
   Vec3 wall_stress() const;          // mean normal wall force / face area per axis
   double volume() const { return periodic ? cell.volume() : walls.volume(); }
-  Energy energies() const;           // kinetic and elastic parts filled in from the state
+  Energy energies() const;
+  // Branch vector of pair k: centre of a to centre of b's periodic image [m].
+  Vec3 branch(Index k) const {
+    Vec3 d = load3(p.pos.data(), pairs.b[k]) - load3(p.pos.data(), pairs.a[k]);
+    if (periodic)
+      d += cell.h * Vec3(pairs.shift[3 * k], pairs.shift[3 * k + 1], pairs.shift[3 * k + 2]);
+    return d;
+  }  // kinetic and elastic parts filled in from the state
   double critical_timestep() const;  // Gershgorin bound from the current contacts (inf if none)
   std::vector<double> resultant_forces() const;  // (N,3) undamped resultant on each particle
   double unbalanced_force_ratio() const;
