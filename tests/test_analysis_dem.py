@@ -148,3 +148,55 @@ def test_mohr_coulomb_fit_on_dem_triaxial():
     assert pq.c == pytest.approx(kf.c, abs=50.0)
     assert 15 < pq.phi_deg < 30 and pq.r2 > 0.99
     assert abs(pq.c) < 0.1 * min(p)  # dry: cohesion small against the stresses
+
+
+@pytest.fixture(scope="module")
+def sheared_wet():
+    # 500 silt-sized spheres (40-60 um) with exact (tabulated) bridges at s R / gamma = 20,
+    # compacted to 10 kPa, then axial compression at 1e-5 per step, sigma3 held by the servo
+    with wd.num_threads(1):
+        mat = wd.Material.linear(young=50e6, stiffness_ratio=0.5, friction_angle=np.radians(30))
+        pos, r, edge = random_gas(500, 40e-6, 60e-6, solid_fraction=0.35, seed=1)
+        s = wd.Scene(pos, r, mat, wd.PeriodicCell(edge), local_damping=0.2)
+        compact(s, 10e3, tol=1e-3)
+        s.wet(wd.Water("young_laplace_table", suction=20 * 0.0728 / 50e-6))
+        compact(s, 10e3, tol=1e-3)
+        rate = 1e-5 / s.timestep
+        s.set_strain_rate([0, 0, rate])
+        for k in (0, 1):
+            s.set_stress_target(k, 10e3, gain=100 * rate, max_rate=10 * rate)
+        records, eps = [], 0.0
+        while eps < 0.3 - 1e-9:
+            s.run(2000)
+            eps += rate * 2000 * s.timestep
+            if eps >= 0.1:
+                records.append(
+                    {
+                        "eps": eps,
+                        "sff": A.scene_sff_stress(s),
+                        "psi": A.capillary_anisotropy(s.stress("capillary")),
+                    }
+                )
+    return s, records
+
+
+def test_sff_on_wet_sheared_sample(sheared_wet):
+    # reference: the Love stress split of the scene; SFF = seed 004 eq. 14 with its capillary
+    # term. Measured (11 states at eps 0.1-0.3): |err p| <= 5.0 %, |err q| <= 4.3 %; bound 8 %.
+    s, records = sheared_wet
+    errs = np.array([[r["sff"]["err_p"], r["sff"]["err_q"]] for r in records])
+    assert np.abs(errs).max() < 0.08
+    last = records[-1]["sff"]
+    p_cap_love = np.trace(last["love_capillary"]) / 3
+    p_cap_sff = np.trace(last["capillary"]) / 3
+    assert p_cap_love < -0.1 * 10e3  # the bridges matter here: |p_cap| > 1 kPa
+    assert p_cap_sff == pytest.approx(p_cap_love, rel=0.10)
+
+
+def test_capillary_stress_turns_anisotropic_under_shear(sheared_wet):
+    # reference: seeds 000/001 (the capillary stress is a tensor, anisotropic under deviatoric
+    # loading). Measured Psi: 0.17 at eps 0.1 rising to 0.27 at eps 0.3.
+    _, records = sheared_wet
+    psi = np.array([r["psi"] for r in records])
+    assert psi[-1] > 0.1
+    assert psi[-1] > psi[0]
