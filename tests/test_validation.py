@@ -82,8 +82,12 @@ def test_blow_up_stops_with_reason():
     limit = wd.estimate_timestep(R, MAT, coordination=1)
     s = wd.Scene(pos, R, MAT, BOX, timestep=0.99 * limit, check_stability=False)
     with pytest.raises(wd.SimulationError, match="step") as err:
-        s.run(100000)
+        s.run(100000, chunk=10)
     assert err.value.step >= 0 and err.value.reason
+    # the state at the start of the failing chunk is kept, finite, and can be saved
+    step = s.restore_last_good()
+    assert step <= err.value.step and np.all(np.isfinite(s.positions))
+    assert np.all(np.isfinite(s.velocities))
 
 
 def test_stability_checks():

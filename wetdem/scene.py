@@ -270,13 +270,21 @@ class Scene:
         return self
 
     # ---------------------------------------------------------------- running
-    def run(self, steps: int, *, progress: bool = False, chunk: int = 1000) -> Scene:
-        """Advance ``steps`` time steps (GIL released). Raises SimulationError on blow-up.
+    def run(
+        self, steps: int, *, progress: bool = False, chunk: int = 10000, keep_last_good=True
+    ) -> Scene:
+        """Advance ``steps`` time steps (GIL released), in chunks of ``chunk`` steps.
 
-        ``run(0)`` evaluates the forces and bridges of the current state without moving it.
+        Raises SimulationError when the run blows up (non-finite state, runaway displacement,
+        time step past the stability bound of the contacts, particle leaving the box). With
+        ``keep_last_good`` the state at the start of the failing chunk is kept:
+        :meth:`restore_last_good` puts it back (then save it, or go on with a smaller time
+        step). ``run(0)`` evaluates the forces and bridges of the current state without moving.
         """
         if int(steps) != steps or steps < 0:
             raise ValueError(f"steps must be a whole number >= 0, got {steps!r}")
+        if int(chunk) != chunk or chunk < 1:
+            raise ValueError(f"chunk must be a whole number >= 1, got {chunk!r}")
         steps = int(steps)
         bar = None
         if progress:
@@ -288,17 +296,29 @@ class Scene:
             self._core.run(0)
         try:
             while done < steps:
-                k = min(chunk, steps - done) if bar is not None else steps - done
+                k = min(int(chunk), steps - done)
+                snap = _core.checkpoint_save(self._core) if keep_last_good else None
                 did = self._core.run(k)
                 done += did
                 if bar is not None:
                     bar.update(did)
                 if self._core.error:
+                    self._last_good = snap
                     raise SimulationError(self._core.error, self._core.error_step)
         finally:
             if bar is not None:
                 bar.close()
         return self
+
+    def restore_last_good(self) -> int:
+        """After a SimulationError: put back the state at the start of the failing chunk.
+        Returns its step count."""
+        snap = getattr(self, "_last_good", None)
+        if snap is None:
+            raise ValueError("restore_last_good: no failed run with a kept state")
+        _core.checkpoint_load(self._core, snap, getattr(self, "_table", None))
+        self._last_good = None
+        return self.step
 
     # ---------------------------------------------------------------- state views
     def _view(self, name):
