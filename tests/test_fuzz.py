@@ -18,16 +18,30 @@ SETTINGS = settings(max_examples=150, deadline=None, suppress_health_check=[Heal
 CLEAN = (ValueError, TypeError, RuntimeError)
 
 
+def mostly(good, bad):
+    """Valid values three times out of four, garbage otherwise."""
+    return st.one_of(good, good, good, bad)
+
+
+BUILT = {"scenes": 0}
+
+
 @SETTINGS
 @given(
-    n=st.integers(min_value=0, max_value=4),
-    coords=st.lists(floats, min_size=12, max_size=12),
-    radii=st.lists(floats, min_size=4, max_size=4),
-    edge=floats,
+    n=st.integers(min_value=0, max_value=6),
+    coords=mostly(
+        st.lists(st.floats(1e-3, 9e-3), min_size=18, max_size=18),
+        st.lists(floats, min_size=18, max_size=18),
+    ),
+    radii=mostly(
+        st.lists(st.floats(1e-4, 1e-3), min_size=6, max_size=6),
+        st.lists(floats, min_size=6, max_size=6),
+    ),
+    edge=mostly(st.floats(1e-2, 5e-2), floats),
     periodic=st.booleans(),
-    young=floats,
-    dt=st.one_of(st.none(), floats),
-    damping=floats,
+    young=mostly(st.floats(1e6, 1e8), floats),
+    dt=st.one_of(st.none(), st.none(), floats),
+    damping=mostly(st.floats(0.0, 0.5), floats),
 )
 def test_scene_construction_never_crashes(n, coords, radii, edge, periodic, young, dt, damping):
     try:
@@ -37,9 +51,18 @@ def test_scene_construction_never_crashes(n, coords, radii, edge, periodic, youn
         s = wd.Scene(pos, radii[:n], mat, dom, timestep=dt, local_damping=damping)
     except CLEAN:
         return
-    s.run(20)
+    BUILT["scenes"] += 1
+    try:
+        s.run(50)
+    except wd.SimulationError:  # overlapping random spheres may blow up: cleanly
+        s.restore_last_good()
     assert np.all(np.isfinite(s.positions))
     assert np.all(np.isfinite(s.stress()))
+
+
+def test_fuzz_built_real_scenes():
+    # the scene fuzz above must exercise the kernel, not only the validation
+    assert BUILT["scenes"] >= 10
 
 
 @SETTINGS
