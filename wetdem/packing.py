@@ -197,3 +197,339 @@ def gas(
     perm = rng.permutation(n)
     dom = PeriodicCell(edge) if periodic else WallBox([0.0, 0.0, 0.0], [edge] * 3)
     return pos[perm], r_sorted[perm], dom
+
+
+# ====================================================================== compaction
+@dataclass(frozen=True)
+class PackingReport:
+    r"""State of a compacted packing.
+
+    Attributes
+    ----------
+    porosity : float
+        :math:`n = 1 - V_s / V` (overlaps neglected) [-].
+    void_ratio : float
+        :math:`e = n / (1 - n)` [-].
+    solid_fraction : float
+        :math:`1 - n` [-].
+    coordination : float
+        :math:`Z = 2 C / N`, all contacts [-].
+    mechanical_coordination : float
+        :math:`Z_m = 2 C_r / (N - N_r)` without rattlers (< 2 contacts, iterated;
+        :func:`wetdem.analysis.mechanical_coordination`) [-].
+    rattler_fraction : float
+        :math:`N_r / N` [-].
+    stress : (3,) array
+        Controlled normal stresses at the end [Pa] (Love stress diagonal in a periodic cell,
+        wall stresses in a box), compression positive.
+    unbalanced_force_ratio : float
+    steps : int
+        Time steps, both stages.
+    steps_compaction : int
+        Time steps of the first stage (with the compaction friction).
+    seconds : float
+        Wall-clock time of the compaction [s] (the gas included).
+    compaction_friction : float or None
+        Friction angle used in the first stage [rad].
+    """
+
+    porosity: float
+    void_ratio: float
+    solid_fraction: float
+    coordination: float
+    mechanical_coordination: float
+    rattler_fraction: float
+    stress: np.ndarray
+    unbalanced_force_ratio: float
+    steps: int
+    steps_compaction: int
+    seconds: float
+    compaction_friction: float | None
+
+    def as_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+def _measured(scene):
+    return np.diag(scene.stress()) if scene.periodic else scene.wall_stress()
+
+
+def _equilibrate(scene, stress, tolerance, stress_tol, max_steps, chunk, bar):
+    """Run until every controlled stress is within stress_tol of the target and the unbalanced
+    force ratio is below tolerance. Returns (converged, steps)."""
+    done = 0
+    while done < max_steps:
+        k = min(chunk, max_steps - done)
+        scene.run(k)
+        done += k
+        s = _measured(scene)
+        err = float(np.max(np.abs(s / stress - 1.0)))
+        ufr = scene.unbalanced_force_ratio()
+        if bar is not None:
+            bar.update(k)
+            bar.set_postfix(stress_error=f"{err:.2e}", unbalanced=f"{ufr:.2e}")
+        if err < stress_tol and ufr < tolerance:
+            return True, done
+    return False, done
+
+
+def _servo(scene, stress):
+    dt = scene.timestep
+    if scene.periodic:  # the cell follows the Love stress: fast and stable (tests/conftest.py)
+        gain = max_rate = 0.5 / (1000 * dt)
+    else:  # walls answer to the wall forces directly: a gentler servo is stable
+        gain, max_rate = 1.0, 0.05 / (2000 * dt)
+    for k in range(3):
+        scene.set_stress_target(k, stress, gain=gain, max_rate=max_rate)
+
+
+def _approach(scene, stress, max_steps, chunk, bar):
+    """Walls only: close the box at a constant strain rate (0.5 / (1000 dt)) while the wall
+    stress is below 10 % of the target, then hand over to the servo. Returns the steps."""
+    rate = 0.5 / (1000 * scene.timestep)
+    scene.set_strain_rate([rate] * 3)
+    done = 0
+    small = max(1, chunk // 10)
+    while done < max_steps and np.min(scene.wall_stress()) < 0.1 * stress:
+        k = min(small, max_steps - done)
+        scene.run(k)
+        done += k
+        if bar is not None:
+            bar.update(k)
+    scene.set_strain_rate([0.0] * 3)
+    return done
+
+
+def _compacted(
+    walls,
+    n,
+    psd,
+    material,
+    *,
+    stress,
+    compaction_friction,
+    seed,
+    water,
+    damping,
+    tolerance,
+    stress_tol,
+    max_steps,
+    progress,
+    solid_fraction,
+    chunk,
+    scene_kwargs,
+):
+    t0 = time.perf_counter()
+    if not isinstance(material, Material):
+        raise TypeError(f"material must be a wetdem.Material, got {type(material).__name__}")
+    stress = v.positive("stress", stress)
+    tolerance = v.positive("tolerance", tolerance)
+    stress_tol = v.positive("stress_tol", stress_tol)
+    if isinstance(max_steps, bool) or int(max_steps) != max_steps or max_steps < 1:
+        raise ValueError(f"max_steps must be a whole number >= 1, got {max_steps!r}")
+    max_steps = int(max_steps)
+    if water is not None and not isinstance(water, Water):
+        raise TypeError(f"water must be a wetdem.Water or None, got {type(water).__name__}")
+    prep = material
+    if compaction_friction is not None:
+        cf = v.in_range("compaction_friction", compaction_friction, 0.0, math.pi / 2, hi_open=True)
+        prep = dataclasses.replace(material, friction_angle=cf)
+    pos, r, dom = gas(
+        n, psd, domain="box" if walls else "periodic", solid_fraction=solid_fraction, seed=seed
+    )
+    scene = Scene(pos, r, prep, dom, local_damping=damping, **scene_kwargs)
+    if water is not None:
+        scene.wet(water)
+
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=max_steps, unit="step", desc="compaction")
+    try:
+        used = _approach(scene, stress, max_steps, chunk, bar) if walls else 0
+        _servo(scene, stress)
+        ok, k = _equilibrate(scene, stress, tolerance, stress_tol, max_steps - used, chunk, bar)
+        used += k
+        first = used
+        if ok and compaction_friction is not None:
+            scene.set_material(material)
+            ok, k = _equilibrate(scene, stress, tolerance, stress_tol, max_steps - used, chunk, bar)
+            used += k
+    finally:
+        if bar is not None:
+            bar.close()
+
+    from . import analysis
+
+    coord = analysis.scene_coordination(scene)
+    por = scene.porosity()
+    report = PackingReport(
+        porosity=por,
+        void_ratio=por / (1.0 - por),
+        solid_fraction=1.0 - por,
+        coordination=scene.coordination_number(),
+        mechanical_coordination=float(coord["z_mechanical"]),
+        rattler_fraction=float(coord["rattler_fraction"]),
+        stress=_measured(scene),
+        unbalanced_force_ratio=scene.unbalanced_force_ratio(),
+        steps=used,
+        steps_compaction=first,
+        seconds=time.perf_counter() - t0,
+        compaction_friction=None if compaction_friction is None else float(compaction_friction),
+    )
+    if not ok:
+        raise ConvergenceError(
+            f"compaction did not converge in {max_steps} steps: stresses {report.stress} Pa "
+            f"(target {stress} Pa), unbalanced force ratio {report.unbalanced_force_ratio:.3g}",
+            scene,
+            report,
+        )
+    return scene, report
+
+
+_DOC_PARAMS = r"""
+    Parameters
+    ----------
+    n : int
+        Number of spheres.
+    psd : a :mod:`wetdem.psd` distribution
+        Sphere diameters [m].
+    material : Material
+        The grains; its friction is the one of the returned scene.
+    stress : float
+        Isotropic target stress [Pa], compression positive (keyword).
+    compaction_friction : float, optional
+        Friction angle [rad] during compaction (seed 004: 0 for a dense sample, larger values
+        for looser ones); then the material's friction is restored and the sample
+        re-equilibrated at the target stress. None: compact with the material's friction.
+    seed : int or None
+        Gas seed; same seed, same bits (the core's force sums are thread-count independent).
+    water : Water, optional
+        Liquid added to the gas before compaction (seed 001: suction during compaction gives
+        loose samples); it stays in the returned scene.
+    damping : float
+        Cundall's local damping [-] during compaction (kept in the scene).
+    tolerance : float
+        Unbalanced force ratio to reach [-].
+    stress_tol : float
+        Relative stress error to reach on each axis [-] (1 %).
+    max_steps : int
+        Step budget of the whole compaction; :class:`ConvergenceError` past it.
+    progress : bool
+        tqdm progress bar.
+    solid_fraction : float
+        Solid fraction of the initial gas [-] (:func:`gas`).
+    chunk : int
+        Steps between convergence checks.
+    **scene_kwargs
+        Passed to :class:`~wetdem.Scene` (``timestep``, ``skin``, ``interaction_range``...).
+
+    Returns
+    -------
+    scene : Scene
+    report : PackingReport
+"""
+
+
+def periodic(
+    n: int,
+    psd,
+    material: Material,
+    *,
+    stress: float,
+    compaction_friction: float | None = None,
+    seed=None,
+    water: Water | None = None,
+    damping: float = 0.2,
+    tolerance: float = 1e-3,
+    stress_tol: float = 0.01,
+    max_steps: int = 500_000,
+    progress: bool = False,
+    solid_fraction: float = 0.2,
+    chunk: int = 1000,
+    **scene_kwargs,
+):
+    return _compacted(
+        False,
+        n,
+        psd,
+        material,
+        stress=stress,
+        compaction_friction=compaction_friction,
+        seed=seed,
+        water=water,
+        damping=damping,
+        tolerance=tolerance,
+        stress_tol=stress_tol,
+        max_steps=max_steps,
+        progress=progress,
+        solid_fraction=solid_fraction,
+        chunk=chunk,
+        scene_kwargs=scene_kwargs,
+    )
+
+
+def box(
+    n: int,
+    psd,
+    material: Material,
+    *,
+    stress: float,
+    compaction_friction: float | None = None,
+    seed=None,
+    water: Water | None = None,
+    damping: float = 0.2,
+    tolerance: float = 1e-3,
+    stress_tol: float = 0.01,
+    max_steps: int = 1_000_000,
+    progress: bool = False,
+    solid_fraction: float = 0.2,
+    chunk: int = 1000,
+    **scene_kwargs,
+):
+    return _compacted(
+        True,
+        n,
+        psd,
+        material,
+        stress=stress,
+        compaction_friction=compaction_friction,
+        seed=seed,
+        water=water,
+        damping=damping,
+        tolerance=tolerance,
+        stress_tol=stress_tol,
+        max_steps=max_steps,
+        progress=progress,
+        solid_fraction=solid_fraction,
+        chunk=chunk,
+        scene_kwargs=scene_kwargs,
+    )
+
+
+periodic.__doc__ = (
+    r"""Compacted periodic packing at an isotropic ``stress``.
+
+    A gas (:func:`gas`, periodic) is compacted by the cell servo on all three axes, strain
+    rate :math:`\dot\varepsilon = \mathrm{clip}(g\,(\sigma^* - \sigma)/\sigma^*, \pm\dot
+    \varepsilon_{max})` with :math:`g = \dot\varepsilon_{max} = 0.5 / (1000\,\Delta t)`
+    (at most 5e-4 strain per step), until every diagonal Love stress is within ``stress_tol``
+    of the target and the unbalanced force ratio is below ``tolerance``; with a
+    ``compaction_friction`` this is done twice (compaction friction, then the material's).
+    """
+    + _DOC_PARAMS
+)
+box.__doc__ = (
+    r"""Compacted packing in a box of six frictionless walls at an isotropic ``stress``.
+
+    A gas (:func:`gas`, box) is first closed at a constant strain rate
+    :math:`0.5 / (1000\,\Delta t)` until the smallest wall stress reaches 10 % of the target,
+    then each axis is servo-controlled on its wall stress with :math:`g = 1` 1/s and
+    :math:`\dot\varepsilon_{max} = 0.05 / (2000\,\Delta t)` (the cell's faster settings make the
+    walls oscillate) until every wall stress is within ``stress_tol`` of the target and the
+    unbalanced force ratio is below ``tolerance``; with a ``compaction_friction`` this is done
+    twice (compaction friction, then the material's).
+    """
+    + _DOC_PARAMS
+)
