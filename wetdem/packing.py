@@ -277,8 +277,8 @@ def _servo(scene, stress):
     dt = scene.timestep
     if scene.periodic:  # the cell follows the Love stress: fast and stable (tests/conftest.py)
         gain = max_rate = 0.5 / (1000 * dt)
-    else:  # walls answer to the wall forces directly: a gentler servo is stable
-        gain, max_rate = 1.0, 0.05 / (2000 * dt)
+    else:  # walls answer to the wall forces through the grains: a gentler servo is stable
+        gain = max_rate = 0.05 / (2000 * dt)
     for k in range(3):
         scene.set_stress_target(k, stress, gain=gain, max_rate=max_rate)
 
@@ -525,9 +525,10 @@ box.__doc__ = (
 
     A gas (:func:`gas`, box) is first closed at a constant strain rate
     :math:`0.5 / (1000\,\Delta t)` until the smallest wall stress reaches 10 % of the target,
-    then each axis is servo-controlled on its wall stress with :math:`g = 1` 1/s and
-    :math:`\dot\varepsilon_{max} = 0.05 / (2000\,\Delta t)` (the cell's faster settings make the
-    walls oscillate) until every wall stress is within ``stress_tol`` of the target and the
+    then each axis is servo-controlled on its wall stress with
+    :math:`g = \dot\varepsilon_{max} = 0.05 / (2000\,\Delta t)` (the cell's faster settings
+    make the walls oscillate; g = 1 1/s is stable but needs ~5 times more steps, measured on
+    300 spheres) until every wall stress is within ``stress_tol`` of the target and the
     unbalanced force ratio is below ``tolerance``; with a ``compaction_friction`` this is done
     twice (compaction friction, then the material's).
     """
