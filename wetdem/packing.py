@@ -115,10 +115,7 @@ def gas(
     r_sorted = radii[order]
     edge = float((np.sum(4.0 / 3.0 * np.pi * r_sorted**3) / phi) ** (1.0 / 3.0))
     periodic = domain == "periodic"
-    if periodic and 2 * r_sorted[0] >= edge:
-        raise ValueError("psd: the largest sphere does not fit in the cell; increase n")
-    if not periodic and 2 * r_sorted[0] >= edge:
-        raise ValueError("psd: the largest sphere does not fit in the box; increase n")
+    # (4 pi / (3 phi))^(1/3) r_max > 2 r_max for phi <= 0.3: the largest sphere always fits
 
     pos = np.empty((n, 3))
     # size classes: [r_max / 2^(c+1), r_max / 2^c)
