@@ -270,12 +270,40 @@ def _equilibrate(scene, stress, tolerance, stress_tol, max_steps, chunk, bar):
     return False, done
 
 
-def _servo(scene, stress):
+_KAPPA_REF = 2500.0  # stiffness number where the servo rates were measured (tests/conftest.py)
+
+
+def _stiffness_number(scene, stress):
+    r"""Contact stiffness number :math:`\kappa = k_c / (\sigma^* \bar d)` [-].
+
+    :math:`k_c` is the normal stiffness of two spheres of the mean diameter :math:`\bar d`
+    (linear: :math:`Y \bar d / 2`; Hertz: :math:`2 E^* \sqrt{R^* \delta}` at the force
+    :math:`\sigma^* \bar d^2`). The servo's loop gain is proportional to kappa.
+    """
+    d = 2.0 * float(np.mean(scene.radii))
+    mat = scene.material
+    if mat.law == "linear":
+        k = mat.young * d / 2.0
+    else:
+        r_eff, e_eff = d / 4.0, mat.effective_modulus
+        delta = (3.0 * stress * d * d / (4.0 * e_eff * math.sqrt(r_eff))) ** (2.0 / 3.0)
+        k = 2.0 * e_eff * math.sqrt(r_eff * delta)
+    return k / (stress * d)
+
+
+def _rates(scene, stress):
+    """Servo (gain, max_rate) [1/s] for this scene and target; see periodic() and box()."""
     dt = scene.timestep
+    scale = min(1.0, _KAPPA_REF / _stiffness_number(scene, stress))
     if scene.periodic:  # the cell follows the Love stress: fast and stable (tests/conftest.py)
-        gain = max_rate = 0.5 / (1000 * dt)
+        rate = 0.5 / (1000 * dt)
     else:  # walls answer to the wall forces through the grains: a gentler servo is stable
-        gain = max_rate = 0.05 / (2000 * dt)
+        rate = 0.05 / (2000 * dt)
+    return scale * rate, scale * rate
+
+
+def _servo(scene, stress):
+    gain, max_rate = _rates(scene, stress)
     for k in range(3):
         scene.set_stress_target(k, stress, gain=gain, max_rate=max_rate)
 
@@ -283,7 +311,7 @@ def _servo(scene, stress):
 def _approach(scene, stress, max_steps, chunk, bar):
     """Walls only: close the box at a constant strain rate (0.5 / (1000 dt)) while the wall
     stress is below 10 % of the target, then hand over to the servo. Returns the steps."""
-    rate = 0.5 / (1000 * scene.timestep)
+    rate = 0.5 / (1000 * scene.timestep) * min(1.0, _KAPPA_REF / _stiffness_number(scene, stress))
     scene.set_strain_rate([rate] * 3)
     done = 0
     small = max(1, chunk // 10)
@@ -510,10 +538,15 @@ periodic.__doc__ = (
 
     A gas (:func:`gas`, periodic) is compacted by the cell servo on all three axes, strain
     rate :math:`\dot\varepsilon = \mathrm{clip}(g\,(\sigma^* - \sigma)/\sigma^*, \pm\dot
-    \varepsilon_{max})` with :math:`g = \dot\varepsilon_{max} = 0.5 / (1000\,\Delta t)`
-    (at most 5e-4 strain per step), until every diagonal Love stress is within ``stress_tol``
-    of the target and the unbalanced force ratio is below ``tolerance``; with a
-    ``compaction_friction`` this is done twice (compaction friction, then the material's).
+    \varepsilon_{max})` with :math:`g = \dot\varepsilon_{max} = 0.5\,c / (1000\,\Delta t)`
+    (at most 5e-4 strain per step). :math:`c = \min(1, 2500/\kappa)` with the stiffness number
+    :math:`\kappa = k_c / (\sigma^* \bar d)` (:math:`k_c` the normal stiffness of two spheres
+    of the mean diameter at the force :math:`\sigma^* \bar d^2`): the loop gain grows with
+    kappa, and 2500 is where these rates were measured (Y = 50 MPa, 2 mm, 10 kPa); at
+    kappa = 25 000 (1 kPa) the uncorrected rates left the stress at 2.5-3 kPa after 200 000
+    steps. Runs until every diagonal Love stress is within ``stress_tol`` of the target and
+    the unbalanced force ratio is below ``tolerance``; with a ``compaction_friction`` this is
+    done twice (compaction friction, then the material's).
     """
     + _DOC_PARAMS
 )
@@ -521,13 +554,13 @@ box.__doc__ = (
     r"""Compacted packing in a box of six frictionless walls at an isotropic ``stress``.
 
     A gas (:func:`gas`, box) is first closed at a constant strain rate
-    :math:`0.5 / (1000\,\Delta t)` until the smallest wall stress reaches 10 % of the target,
-    then each axis is servo-controlled on its wall stress with
-    :math:`g = \dot\varepsilon_{max} = 0.05 / (2000\,\Delta t)` (the cell's faster settings
-    make the walls oscillate; g = 1 1/s is stable but needs ~5 times more steps, measured on
-    300 spheres) until every wall stress is within ``stress_tol`` of the target and the
-    unbalanced force ratio is below ``tolerance``; with a ``compaction_friction`` this is done
-    twice (compaction friction, then the material's).
+    :math:`0.5\,c / (1000\,\Delta t)` until the smallest wall stress reaches 10 % of the
+    target, then each axis is servo-controlled on its wall stress with
+    :math:`g = \dot\varepsilon_{max} = 0.05\,c / (2000\,\Delta t)` (c as in :func:`periodic`;
+    the cell's faster settings make the walls oscillate; g = 1 1/s is stable but needed ~5
+    times more steps on 300 spheres) until every wall stress is within ``stress_tol`` of the
+    target and the unbalanced force ratio is below ``tolerance``; with a
+    ``compaction_friction`` this is done twice (compaction friction, then the material's).
     """
     + _DOC_PARAMS
 )
