@@ -170,3 +170,12 @@ def test_not_converged_raises_with_state():
         packing.periodic(100, PSD, MAT, stress=10e3, seed=1, max_steps=200, chunk=100)
     assert err.value.report.steps == 200
     assert err.value.scene.step == 200
+
+
+def test_low_stress_converges():
+    # reference: the imposed 1 kPa within 1 %; with the 10 kPa servo rates unscaled by the
+    # stiffness number this run stayed at 2.5-3 kPa after 200 000 steps (measured)
+    with wd.num_threads(1):
+        scene, rep = packing.periodic(300, PSD, MAT, stress=1e3, seed=3, max_steps=100_000)
+    np.testing.assert_allclose(np.diag(scene.stress()), 1e3, rtol=0.01)
+    assert rep.unbalanced_force_ratio < 1e-3
