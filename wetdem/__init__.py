@@ -7,7 +7,7 @@ stresses and strains compression positive.
 
 from importlib.metadata import PackageNotFoundError, version
 
-from . import _core, analysis, capillary, io
+from . import _core, analysis, capillary, io, packing, psd
 from .domain import PeriodicCell, WallBox
 from .errors import SimulationError
 from .materials import Material
@@ -35,4 +35,6 @@ __all__ = [
     "analysis",
     "capillary",
     "io",
+    "packing",
+    "psd",
 ]
