@@ -3,8 +3,8 @@
 Usage: python benchmarks/bench_kernel.py [--n 4000] [--steps 2000] [--repeats 3]
 
 Builds a dense periodic packing (linear law, Y = 50 MPa, P = 0.5, 30 degrees, local damping 0.2,
-radii uniform in [0.8, 1.2] mm) compacted to 10 kPa, then times runs under triaxial strain,
-interleaving thread counts and reporting medians and ratios (machines here are noisy).
+diameters uniform by mass in [1.6, 2.4] mm) compacted to 10 kPa, then times runs under triaxial
+strain, interleaving thread counts and reporting medians and ratios (machines here are noisy).
 """
 
 from __future__ import annotations
@@ -19,24 +19,10 @@ import wetdem as wd
 
 
 def packing(n, seed=1):
-    rng = np.random.default_rng(seed)
-    radii = rng.uniform(0.8e-3, 1.2e-3, n)
-    edge = (np.sum(4 / 3 * np.pi * radii**3) / 0.3) ** (1 / 3)
-    # a jittered lattice gas (fast to build at any n), then servo compaction
-    m = int(np.ceil(n ** (1 / 3)))
-    g = np.stack(np.meshgrid(*[np.arange(m)] * 3, indexing="ij"), -1).reshape(-1, 3)[:n] + 0.5
-    pos = (g / m + rng.uniform(-0.05, 0.05, (n, 3)) / m) % 1.0 * edge
     mat = wd.Material.linear(young=50e6, stiffness_ratio=0.5, friction_angle=np.radians(30))
-    s = wd.Scene(pos, radii, mat, wd.PeriodicCell(edge), local_damping=0.2)
-    for k in range(3):
-        s.set_stress_target(k, 10e3, gain=1.0, max_rate=0.5 / (1000 * s.timestep))
-    while True:
-        s.run(2000)
-        if (
-            np.all(np.abs(np.diag(s.stress()) / 10e3 - 1) < 0.02)
-            and s.unbalanced_force_ratio() < 1e-2
-        ):
-            return s
+    psd = wd.psd.uniform_by_mass(1.6e-3, 2.4e-3)
+    scene, _ = wd.packing.periodic(n, psd, mat, stress=10e3, seed=seed, tolerance=1e-2)
+    return scene
 
 
 def main():
@@ -51,9 +37,10 @@ def main():
         f"packing: n = {a.n}, porosity {s.porosity():.3f}, Z = {s.coordination_number():.2f}, "
         f"{s.step} steps, {time.time() - t0:.1f} s"
     )
-    s.set_strain_rate([0, 0, 1.0])
+    rate = 1e-3 / (2e-3 * np.sqrt(2650 / 10e3))  # inertial number 1e-3
+    s.set_strain_rate([0, 0, rate])
     for k in (0, 1):
-        s.set_stress_target(k, 10e3, gain=2.0, max_rate=10.0)
+        s.set_stress_target(k, 10e3, gain=100 * rate, max_rate=10 * rate)
     s._core.timing = True
     times = {1: [], 2: []}
     for _ in range(a.repeats):
