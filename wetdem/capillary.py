@@ -431,4 +431,14 @@ def evaluate(
         out = _cc.constant(a, b, d, c, f0, dmax)
     else:
         out = getattr(_cc, law)(a, b, d, c, g, t)
+    # safety net: extreme inputs (e.g. a radius of 1e300 m, whose V/R^3 underflows) must not
+    # come back as NaN force or volume
+    bad = ~(np.isfinite(out["force"]) & np.isfinite(out["volume"]))
+    if np.any(bad):
+        i = int(np.flatnonzero(bad)[0])
+        raise ValueError(
+            f"{law}: inputs beyond what the law can evaluate (non-finite result) at index {i}: "
+            f"r1={a[i]!r}, r2={b[i]!r}, distance={d[i]!r}, control={c[i]!r}, "
+            f"contact_angle={t[i]!r}"
+        )
     return {k: np.asarray(v).reshape(shape) for k, v in out.items()}

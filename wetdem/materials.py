@@ -61,9 +61,9 @@ class Material:
         """
         m = cls(
             "linear",
-            v.positive("young", young),
+            _modulus(young),
             v.in_range("friction_angle", friction_angle, 0.0, math.pi / 2, hi_open=True),
-            v.positive("density", density),
+            _density(density),
             stiffness_ratio=v.positive("stiffness_ratio", stiffness_ratio, allow_zero=True),
             restitution=None if restitution is None else _restitution(restitution),
         )
@@ -91,9 +91,9 @@ class Material:
         """
         return cls(
             "hertz_mindlin",
-            v.positive("young", young),
+            _modulus(young),
             v.in_range("friction_angle", friction_angle, 0.0, math.pi / 2, hi_open=True),
-            v.positive("density", density),
+            _density(density),
             poisson=v.in_range("poisson", poisson, -0.999, 0.5, hi_open=True),
             restitution=None if restitution is None else _restitution(restitution),
         )
@@ -125,6 +125,20 @@ class Material:
         nu = self.poisson or 0.0
         g = self.young / (2.0 * (1.0 + nu))
         return g / (2.0 * (2.0 - nu))
+
+
+def _modulus(value) -> float:
+    y = v.positive("young", value)
+    if not 1.0 <= y <= 1e14:
+        raise ValueError(f"young must be between 1 Pa and 1e14 Pa (granular solids), got {y}")
+    return y
+
+
+def _density(value) -> float:
+    rho = v.positive("density", value)
+    if not 1e-3 <= rho <= 1e6:
+        raise ValueError(f"density must be between 1e-3 and 1e6 kg/m^3, got {rho}")
+    return rho
 
 
 def restitution_of_damping(law: str, beta: float) -> float:

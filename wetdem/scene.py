@@ -44,6 +44,16 @@ def estimate_timestep(radii, material: Material, coordination: int = 12) -> floa
     return math.pi * rmin * math.sqrt(material.density / g) / (0.1631 * nu + 0.8766)
 
 
+def _checked_timestep(radii, material, coordination):
+    try:
+        dt = estimate_timestep(radii, material, coordination)
+    except (OverflowError, ZeroDivisionError):
+        dt = float("nan")
+    if not (math.isfinite(dt) and dt > 0):
+        raise ValueError("radii: no finite stable time step for these radii and this material")
+    return dt
+
+
 def _apply_material(core, material: Material) -> None:
     tan_phi = math.tan(material.friction_angle)
     if material.law == "linear":
@@ -120,6 +130,15 @@ class Scene:
         if np.any(radii <= 0):
             i = int(np.argmax(radii <= 0))
             raise ValueError(f"radii must be > 0, got radii[{i}] = {radii[i]}")
+        with np.errstate(over="ignore"):
+            mass = (
+                material.density * 4.0 / 3.0 * np.pi * radii**3
+                if isinstance(material, Material)
+                else np.zeros(n)
+            )
+        if not np.all(np.isfinite(mass)):
+            i = int(np.argmax(~np.isfinite(mass)))
+            raise ValueError(f"radii[{i}] = {radii[i]} is too large (its mass overflows)")
         positions = v.array("positions", positions, (n, 3))
         if not isinstance(material, Material):
             raise TypeError(f"material must be a wetdem.Material, got {type(material).__name__}")
@@ -163,10 +182,10 @@ class Scene:
         core.range = v.positive("interaction_range", interaction_range, allow_zero=True)
         self._core = core
 
-        limit = estimate_timestep(radii, material, coordination=1)
+        limit = _checked_timestep(radii, material, coordination=1)
         if timestep is None:
             if material.law == "linear":
-                timestep = 0.8 * estimate_timestep(radii, material, coordination=12)
+                timestep = 0.8 * _checked_timestep(radii, material, coordination=12)
             else:
                 timestep = 0.2 * limit
         timestep = v.positive("timestep", timestep)

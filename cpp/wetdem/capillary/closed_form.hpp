@@ -148,8 +148,11 @@ struct Soulie {
     const double a = -1.1 * std::pow(volume / (Rb * Rb * Rb), -0.53);
     const double b = (-0.148 * lv - 0.96) * theta * theta - 0.0082 * lv + 0.48;
     const double c = 0.0018 * lv + 0.078;
-    const double F =
+    // far outside the fit (V/R2^3 < ~1e-19) c turns negative: the force never pushes
+    // (a NaN from absurd input stays NaN, for the caller's check)
+    const double raw =
         kPi * gamma * std::sqrt(r1 * r2) * (c + std::exp(a * std::fmax(gap, 0.0) / Rb + b));
+    const double F = raw < 0.0 ? 0.0 : raw;
     return volume_bridge(r1, r2, gap, volume, F, rupture_distance(r1, r2, volume));
   }
 };
