@@ -106,6 +106,9 @@ class YLTableData {
   }
 
  private:
+  // Tricubic blend of the table nodes from stencil origins and weights, then exp to values.
+  void blend(int i0, int j0, int k0, const double wu[4], const double wr[4], const double we[4],
+             double out[kQ]) const;
   double theta_, u_min_, u_max_, r_max_, lu0_, hu_, hr_, he_;
   int nu_, nr_, ne_, failures_ = 0;
   std::vector<double> values_;       // [iu][ir][ie][q]
@@ -140,12 +143,8 @@ inline double YLTableData::rupture(double lu, double lr) const {
   return e;
 }
 
-inline void YLTableData::lookup(double lu, double lr, double eta, double out[kQ]) const {
-  int i0, j0, k0;
-  double wu[4], wr[4], we[4];
-  stencil((lu - lu0_) / hu_, nu_, i0, wu);
-  stencil(lr / hr_, nr_, j0, wr);
-  stencil(eta / he_, ne_, k0, we);
+inline void YLTableData::blend(int i0, int j0, int k0, const double wu[4], const double wr[4],
+                               const double we[4], double out[kQ]) const {
   // For fixed (i, j) the 4 eta nodes x 8 quantities are 32 contiguous floats: accumulate the
   // (u, r)-weighted blocks first (vectorises), then contract over eta.
   float acc[4 * kQ] = {};
@@ -163,6 +162,15 @@ inline void YLTableData::lookup(double lu, double lr, double eta, double out[kQ]
   exp_fast<kQ>(res, out);
 }
 
+inline void YLTableData::lookup(double lu, double lr, double eta, double out[kQ]) const {
+  int i0, j0, k0;
+  double wu[4], wr[4], we[4];
+  stencil((lu - lu0_) / hu_, nu_, i0, wu);
+  stencil(lr / hr_, nr_, j0, wr);
+  stencil(eta / he_, ne_, k0, we);
+  blend(i0, j0, k0, wu, wr, we, out);
+}
+
 inline bool YLTableData::interpolate(double lu, double lr, double g, double& drup,
                                      double out[kQ]) const {
   int i0, j0, k0;
@@ -178,19 +186,7 @@ inline bool YLTableData::interpolate(double lu, double lr, double g, double& dru
   if (!(g <= drup)) return false;
   const double eta = std::sqrt(std::fmax(0.0, 1.0 - g / drup));
   stencil(eta / he_, ne_, k0, we);
-  float acc[4 * kQ] = {};
-  for (int i = 0; i < 4; ++i)
-    for (int j = 0; j < 4; ++j) {
-      const float wij = static_cast<float>(wu[i] * wr[j]);
-      const float* base =
-          &fvalues_[((static_cast<size_t>(i0 + i) * nr_ + (j0 + j)) * ne_ + k0) * kQ];
-      for (int m = 0; m < 4 * kQ; ++m) acc[m] += wij * base[m];
-    }
-  double res[kQ];
-  for (int q = 0; q < kQ; ++q)
-    res[q] =
-        we[0] * acc[q] + we[1] * acc[kQ + q] + we[2] * acc[2 * kQ + q] + we[3] * acc[3 * kQ + q];
-  exp_fast<kQ>(res, out);
+  blend(i0, j0, k0, wu, wr, we, out);
   return true;
 }
 
