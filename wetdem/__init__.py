@@ -7,10 +7,12 @@ stresses and strains compression positive.
 
 from importlib.metadata import PackageNotFoundError, version
 
-from . import _core, analysis, capillary, io, packing, psd
+from . import _core, analysis, capillary, history, io, packing, paths, psd
 from .domain import PeriodicCell, WallBox
 from .errors import SimulationError
+from .history import History
 from .materials import Material
+from .paths import PathResult
 from .scene import Scene, estimate_timestep
 from .threads import get_num_threads, num_threads, set_num_threads
 from .water import Water
@@ -28,13 +30,17 @@ __all__ = [
     "Scene",
     "Water",
     "SimulationError",
+    "History",
+    "PathResult",
     "estimate_timestep",
     "get_num_threads",
     "set_num_threads",
     "num_threads",
     "analysis",
     "capillary",
+    "history",
     "io",
     "packing",
+    "paths",
     "psd",
 ]

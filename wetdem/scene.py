@@ -438,14 +438,19 @@ class Scene:
 
     # ---------------------------------------------------------------- boundary control
     def set_strain_rate(self, rates) -> None:
-        """Impose strain rates (3,) [1/s] along x, y, z, compression positive.
+        """Impose strain rates (3,) [1/s] along x, y, z, compression positive, from the next
+        step on; an entry None leaves that axis's control (rate or stress servo) as it is.
 
         Periodic: sets the diagonal of the velocity gradient ``L = -diag(rates)``;
         walls: both walls of an axis move symmetrically.
         """
-        r = v.array("rates", rates, (3,))
+        if len(rates) != 3:
+            raise ValueError(f"rates must have 3 entries (x, y, z), got {len(rates)}")
+        keep = [r is None for r in rates]
+        r = v.array("rates", [0.0 if k else x for k, x in zip(keep, rates)], (3,))
         for k in range(3):
-            self._core.set_strain_rate(k, float(r[k]))
+            if not keep[k]:
+                self._core.set_strain_rate(k, float(r[k]))
 
     def set_stress_target(
         self, axis: int, stress: float, *, gain: float = 1.0, max_rate: float = 1.0
@@ -454,6 +459,8 @@ class Scene:
 
         Strain rate = clip(gain * (stress - measured) / |stress|, -max_rate, max_rate), with
         ``gain`` and ``max_rate`` in [1/s]. Periodic: on the Love stress; walls: on wall forces.
+        The servo acts from the end of the next step (the first step keeps the axis's current
+        rate).
         """
         if axis not in (0, 1, 2):
             raise ValueError(f"axis must be 0, 1 or 2, got {axis!r}")

@@ -175,6 +175,14 @@ void export_scene(py::module_& m) {
              auto& a = s.control.axis.at(static_cast<size_t>(axis));
              a.mode = wetdem::AxisControl::kStrainRate;
              a.strain_rate = rate;
+             // effective from the next step, not one step later through apply_control()
+             if (s.periodic) {
+               s.cell.L(axis, axis) = -rate;
+             } else {
+               const double w = s.walls.hi[axis] - s.walls.lo[axis];
+               s.walls.vlo[axis] = 0.5 * rate * w;
+               s.walls.vhi[axis] = -0.5 * rate * w;
+             }
            })
       .def("set_stress_target",
            [](Scene& s, int axis, double stress, double gain, double max_rate, double scale) {
