@@ -2,127 +2,77 @@
 
 Builds a 1000-sphere packing (seed 003's grains: Y = 50 MPa, P = 0.5, phi = 30 degrees, radii
 40-60 um, a silt), compacts it isotropically to 10 kPa, wets it with exact (tabulated
-Young-Laplace) bridges at a suction s = 20 gamma / R (29 kPa) on the wetting path, then shears it at
-constant lateral stress and inertial number 1e-3 to 15 % axial strain. Prints the peak deviator
-stress, the friction-angle estimates (apparent, from total stresses with c = 0; and from the
-contact stresses, the "effective" ones) and the capillary share; saves the curves to
-triaxial.png. ``--dry`` runs the same test without water.
+Young-Laplace) bridges at a suction s = 20 gamma / R (29 kPa) on the wetting path, then shears it
+at constant lateral stress and inertial number 1e-3 to 15 % axial strain. Prints the peak
+deviator stress, the friction-angle estimates (apparent, from total stresses with c = 0; and from
+the contact stresses, the "effective" ones) and the capillary share; saves the curves to
+triaxial.png and the history to triaxial.csv. ``--dry`` runs the same test without water.
+
+    python examples/triaxial.py [out.png] [--dry] [--n 1000]
 """
 
 from __future__ import annotations
 
-import sys
+import argparse
 import time
 
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt
 import numpy as np
 
 import wetdem as wd
 
 
-def gas(n, r_min, r_max, solid_fraction, seed):
-    rng = np.random.default_rng(seed)
-    radii = np.sort(rng.uniform(r_min, r_max, n))[::-1]
-    edge = (np.sum(4 / 3 * np.pi * radii**3) / solid_fraction) ** (1 / 3)
-    pos = np.empty((n, 3))
-    for i, r in enumerate(radii):
-        while True:
-            x = rng.uniform(0, edge, 3)
-            d = pos[:i] - x
-            d -= edge * np.round(d / edge)
-            if np.all(np.einsum("ij,ij->i", d, d) >= (radii[:i] + r) ** 2):
-                pos[i] = x
-                break
-    return pos, radii, edge
-
-
-def main(
-    n=1000,
-    confining=10e3,
-    suction=None,
-    axial_strain=0.15,
-    inertial_number=1e-3,
-    out="triaxial.png",
-    dry=False,
-):
+def main(n=1000, confining=10e3, suction=None, axial_strain=0.15, out="triaxial.png", dry=False):
     t0 = time.time()
     grains = wd.Material.linear(young=50e6, stiffness_ratio=0.5, friction_angle=np.radians(30))
-    pos, radii, edge = gas(n, 40e-6, 60e-6, 0.3, seed=1)
-    if suction is None:  # dimensionless suction s R / gamma = 20
-        suction = 20 * 0.0728 / float(np.mean(radii))
-    s = wd.Scene(pos, radii, grains, wd.PeriodicCell(edge), local_damping=0.2)
-    fast = 0.5 / (1000 * s.timestep)  # servo rates scaled to the time step: 5e-4 strain/step max
-    for k in range(3):
-        s.set_stress_target(k, confining, gain=fast, max_rate=fast)
-    while True:
-        s.run(2000)
-        ok = np.all(np.abs(np.diag(s.stress()) / confining - 1) < 0.01)
-        if ok and s.unbalanced_force_ratio() < 1e-3:
-            break
+    psd = wd.psd.uniform_by_mass(80e-6, 120e-6)  # diameters 80-120 um, uniform by mass
+    scene, report = wd.packing.periodic(n, psd, grains, stress=confining, seed=1)
     print(
-        f"compacted: {n} spheres, porosity {s.porosity():.3f}, "
-        f"coordination {s.coordination_number():.2f}, {s.step} steps"
+        f"compacted: {n} spheres, porosity {report.porosity:.3f}, coordination "
+        f"{report.coordination:.2f}, {report.steps} steps, {report.seconds:.1f} s"
     )
+    if suction is None:  # dimensionless suction s R / gamma = 20
+        suction = 20 * 0.0728 / float(np.mean(scene.radii))
     if not dry:
-        s.wet(wd.Water("young_laplace_table", suction=suction, path="wetting"))
-        s.run(5000)  # settle under the confining servo
-        st = s.hydraulic_state()
-        p_cap = np.trace(s.stress("capillary")) / 3
+        scene.wet(wd.Water("young_laplace_table", suction=suction, path="wetting"))
+        wd.paths.isotropic(scene, confining)  # re-equilibrate under the bridges' pull
+        st = scene.hydraulic_state()
+        p_cap = np.trace(scene.stress("capillary")) / 3
         print(
             f"wetted at suction {suction:.0f} Pa: {st['n_bridges']} bridges, "
             f"Sr = {st['degree_of_saturation']:.4f}, p_cap = {p_cap:.1f} Pa"
         )
-
-    d = 2 * float(np.mean(radii))
-    rate = inertial_number / (d * np.sqrt(grains.density / confining))
-    s.set_strain_rate([0.0, 0.0, rate])  # axis 2 compressed
-    for k in (0, 1):  # servo gain ~100 x the axial rate holds sigma3 within 1 % (measured)
-        s.set_stress_target(k, confining, gain=100 * rate, max_rate=10 * rate)
-    h0 = s.cell_matrix[2, 2]
-    strain, q, qc, qcap, s1c, s3c, lateral = [], [], [], [], [], [], []
-    while True:
-        s.run(200)
-        sig, con, cap = s.stress(), s.stress("contact"), s.stress("capillary")
-        eps = 1 - s.cell_matrix[2, 2] / h0
-        strain.append(eps)
-        q.append(sig[2, 2] - 0.5 * (sig[0, 0] + sig[1, 1]))
-        qc.append(con[2, 2] - 0.5 * (con[0, 0] + con[1, 1]))
-        qcap.append(cap[2, 2] - 0.5 * (cap[0, 0] + cap[1, 1]))
-        s1c.append(con[2, 2])
-        s3c.append(0.5 * (con[0, 0] + con[1, 1]))
-        lateral.append(max(abs(sig[0, 0] / confining - 1), abs(sig[1, 1] / confining - 1)))
-        if eps >= axial_strain:
-            break
-    strain, q, qc, qcap, s1c, s3c = map(np.asarray, (strain, q, qc, qcap, s1c, s3c))
-    k = int(np.argmax(q))
-    s1, s3 = q[k] + confining, confining
-    phi = np.degrees(np.arcsin((s1 - s3) / (s1 + s3)))
-    phi_c = np.degrees(np.arcsin((s1c[k] - s3c[k]) / (s1c[k] + s3c[k])))
-    print(f"peak deviator stress q = {q[k] / 1e3:.2f} kPa at axial strain {strain[k]:.3f}")
-    print(f"lateral stress held within {100 * max(lateral[5:]):.2f} % of {confining:.0f} Pa")
+    res = wd.paths.triaxial(scene, confining, axial_strain=axial_strain, inertial_number=1e-3)
+    s, h = res.summary, res.history
+    print(
+        f"peak deviator stress q = {s['peak_deviator'] / 1e3:.2f} kPa at axial strain "
+        f"{s['axial_strain_at_peak']:.3f}"
+    )
+    print(f"lateral stress held within {100 * s['lateral_error_max']:.2f} % of {confining:.0f} Pa")
+    phi = s["friction_angle_peak"]
     print(f"friction angle estimate (peak, total stresses, c = 0): {phi:.1f} degrees")
     if not dry:
+        k = int(np.argmax(h["deviator"]))
+        phi_c = s["friction_angle_contact_peak"]
         print(f"friction angle from the contact stresses at peak: {phi_c:.1f} degrees")
-        print(f"capillary stress at peak: p_cap = {np.trace(cap) / 3:.1f} Pa")
-    fig, ax = plt.subplots(figsize=(5, 3.5))
-    ax.plot(strain * 100, q / 1e3, label="total")
-    if not dry:
-        ax.plot(strain * 100, qc / 1e3, "--", label="contact")
-        ax.plot(strain * 100, qcap / 1e3, ":", label="capillary")
-        ax.legend()
-    ax.set_xlabel("axial strain [%]")
-    ax.set_ylabel("deviator stress q [kPa]")
+        print(f"capillary stress at peak: p_cap = {h['p_capillary'][k]:.1f} Pa")
+    ax = res.plot()
     what = "dry" if dry else f"s = {suction:.0f} Pa"
     ax.set_title(f"triaxial, {n} spheres, sigma3 = {confining / 1e3:.0f} kPa, {what}")
-    fig.tight_layout()
-    fig.savefig(out, dpi=100)
-    print(f"saved {out}; {time.time() - t0:.1f} s on {wd.get_num_threads()} threads")
-    return q[k], phi
+    ax.figure.tight_layout()
+    ax.figure.savefig(out, dpi=100)
+    csv = out.rsplit(".", 1)[0] + ".csv"
+    h.save(csv)
+    print(f"saved {out} and {csv}; {time.time() - t0:.1f} s on {wd.get_num_threads()} threads")
+    return res
 
 
 if __name__ == "__main__":
-    args = [a for a in sys.argv[1:] if not a.startswith("--")]
-    main(out=args[0] if args else "triaxial.png", dry="--dry" in sys.argv)
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("out", nargs="?", default="triaxial.png")
+    ap.add_argument("--dry", action="store_true", help="no water")
+    ap.add_argument("--n", type=int, default=1000, help="number of spheres")
+    a = ap.parse_args()
+    main(n=a.n, out=a.out, dry=a.dry)
