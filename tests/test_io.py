@@ -11,6 +11,7 @@ from __future__ import annotations
 import base64
 import csv
 import xml.etree.ElementTree as ET
+import zlib
 
 import numpy as np
 import pytest
@@ -24,12 +25,13 @@ from wetdem import io
 VTK_DTYPES = {"Float64": "<f8", "Float32": "<f4", "Int64": "<i8", "Int32": "<i4", "UInt8": "<u1"}
 
 
-def lattice_scene(seed=3, steps=50, shear=0.1):
-    """27 spheres on a slightly compressed lattice in a periodic cell, the second cell vector
-    tilted by ``shear`` (a non-symmetric cell matrix catches h vs h.T mix-ups): every sphere
-    touches its 6 neighbours, 27 of the 81 bonds cross the cell faces (nonzero images)."""
+def lattice_scene(seed=3, steps=50, shear=0.1, m=3):
+    """m^3 (default 27) spheres on a slightly compressed lattice in a periodic cell, the second
+    cell vector tilted by ``shear`` (a non-symmetric cell matrix catches h vs h.T mix-ups):
+    every sphere touches its 6 neighbours; with m = 3, 27 of the 81 bonds cross the cell
+    faces (nonzero images)."""
     rng = np.random.default_rng(seed)
-    m, r, a = 3, 1e-3, 1.98e-3
+    r, a = 1e-3, 1.98e-3
     h = m * a * np.array([[1.0, shear, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
     frac = (np.indices((m, m, m)).reshape(3, -1).T + 0.5) / m
     frac += rng.uniform(-0.003, 0.003, frac.shape)
@@ -98,11 +100,48 @@ def periodic(one_thread):
 # ---------------------------------------------------------------------------- stdlib reader
 
 
-def _decode(elem, appended, header_dtype):
-    """Values of one DataArray element (appended raw or base64 inline, uncompressed)."""
-    dtype = np.dtype(VTK_DTYPES[elem.get("type")])
+def _b64_chars(nbytes):
+    return 4 * ((nbytes + 2) // 3)
+
+
+def _decode_zlib(elem, appended, header_dtype):
+    """Raw bytes of one zlib-compressed DataArray, following the VTK file-format document:
+    header [n_blocks, block_size, last_partial_size, compressed sizes...], then the blocks."""
     hsize = header_dtype.itemsize
     if elem.get("format") == "appended":
+        off = int(elem.get("offset"))
+        nb = int(np.frombuffer(appended[off : off + hsize], header_dtype)[0])
+        head = np.frombuffer(appended[off : off + (3 + nb) * hsize], header_dtype)
+        body = appended[off + (3 + nb) * hsize :]
+    else:
+        assert elem.get("format") == "binary"
+        text = "".join(elem.text.split())
+        first = base64.b64decode(text[: _b64_chars(3 * hsize)])
+        nb = int(np.frombuffer(first[:hsize], header_dtype)[0])
+        nhead = _b64_chars((3 + nb) * hsize)  # the header is its own base64 stream
+        head = np.frombuffer(base64.b64decode(text[:nhead])[: (3 + nb) * hsize], header_dtype)
+        body = base64.b64decode(text[nhead:])
+    block, last = int(head[1]), int(head[2])
+    sizes = [int(c) for c in head[3:]]
+    raw, pos = b"", 0
+    for k, c in enumerate(sizes):
+        chunk = zlib.decompress(body[pos : pos + c])
+        pos += c
+        full = k < nb - 1 or last == 0
+        assert len(chunk) == (block if full else last)
+        raw += chunk
+    if elem.get("format") == "binary":
+        assert pos == len(body)
+    return raw
+
+
+def _decode(elem, appended, header_dtype, compressed=False):
+    """Values of one DataArray element (appended raw or base64 inline, zlib or not)."""
+    dtype = np.dtype(VTK_DTYPES[elem.get("type")])
+    hsize = header_dtype.itemsize
+    if compressed:
+        raw = _decode_zlib(elem, appended, header_dtype)
+    elif elem.get("format") == "appended":
         off = int(elem.get("offset"))
         nbytes = int(np.frombuffer(appended[off : off + hsize], header_dtype)[0])
         raw = appended[off + hsize : off + hsize + nbytes]
@@ -137,29 +176,34 @@ def read_vtu_stdlib(path):
     assert root.get("version") in ("0.1", "1.0")
     assert root.get("byte_order") == "LittleEndian"
     header_dtype = np.dtype("<u8" if root.get("header_type") == "UInt64" else "<u4")
+    compressor = root.get("compressor")
+    assert compressor in (None, "vtkZLibDataCompressor")
+    zipped = compressor is not None
+
     grid = root.find("UnstructuredGrid")
     piece = grid.find("Piece")
     out = {
         "n_points": int(piece.get("NumberOfPoints")),
         "n_cells": int(piece.get("NumberOfCells")),
         "vtk_types": {},
+        "compressed": zipped,
     }
     for section in ("PointData", "CellData"):
         out[section] = {}
         for e in piece.find(section).findall("DataArray"):
-            out[section][e.get("Name")] = _decode(e, appended, header_dtype)
+            out[section][e.get("Name")] = _decode(e, appended, header_dtype, zipped)
             out["vtk_types"][e.get("Name")] = e.get("type")
     out["FieldData"] = {}
     fd = grid.find("FieldData")
     if fd is not None:
         for e in fd.findall("DataArray"):
-            a = _decode(e, appended, header_dtype)
+            a = _decode(e, appended, header_dtype, zipped)
             assert a.size == int(e.get("NumberOfTuples"))
             out["FieldData"][e.get("Name")] = a
-    out["points"] = _decode(piece.find("Points/DataArray"), appended, header_dtype)
+    out["points"] = _decode(piece.find("Points/DataArray"), appended, header_dtype, zipped)
     cells = {e.get("Name"): e for e in piece.find("Cells").findall("DataArray")}
     for name in ("connectivity", "offsets", "types"):
-        out[name] = _decode(cells[name], appended, header_dtype)
+        out[name] = _decode(cells[name], appended, header_dtype, zipped)
     out["points"] = out["points"].reshape(-1, 3)
     assert out["points"].shape[0] == out["n_points"]
     assert out["offsets"].shape[0] == out["types"].shape[0] == out["n_cells"]
@@ -611,3 +655,273 @@ def test_unit_of():
     assert io.unit_of("stress_xx") == "Pa" and io.unit_of("strain_rate") == "1/s"
     assert io.unit_of("strain") == "1" and io.unit_of("boundary_work") == "J"
     assert io.unit_of("colour") is None
+
+
+# ---------------------------------------------------------------------------- compressed VTU
+
+
+def same_vtu(a, b):
+    """Every array of two read_vtu_stdlib results is identical (values, dtype, shape)."""
+    assert a["n_points"] == b["n_points"] and a["n_cells"] == b["n_cells"]
+    assert a["vtk_types"] == b["vtk_types"]
+    for section in ("PointData", "CellData", "FieldData"):
+        assert a[section].keys() == b[section].keys()
+        for name, x in a[section].items():
+            y = b[section][name]
+            assert x.dtype == y.dtype and np.array_equal(x, y), (section, name)
+    for name in ("points", "connectivity", "offsets", "types"):
+        assert a[name].dtype == b[name].dtype and np.array_equal(a[name], b[name]), name
+
+
+WRITERS = {
+    "particles": lambda s, p, **kw: io.write_vtu(s, p, **kw),
+    "interactions": lambda s, p, **kw: io.write_interactions_vtu(s, p, "all", **kw),
+    "domain": lambda s, p, **kw: io.write_domain_vtu(s, p, **kw),
+}
+
+
+@pytest.fixture(scope="module")
+def big_periodic(one_thread):
+    # 1728 spheres: positions are 41 KB and interaction forces 124 KB, more than one 32 KiB
+    # zlib block, so the multi-block layout (full blocks + a partial last one) is exercised.
+    return BridgedScene(lattice_scene(m=12, steps=2), rows=np.arange(0, 5000, 7))
+
+
+@pytest.mark.parametrize("kind", list(WRITERS))
+@pytest.mark.parametrize("encoding", ["raw", "base64"])
+@pytest.mark.parametrize("size", ["small", "big"])
+def test_compressed_vtu_identical_to_uncompressed(
+    periodic, big_periodic, tmp_path, kind, encoding, size
+):
+    # Reference: the uncompressed file of the same frame, read by the stdlib parser (which
+    # decodes VTK's zlib block layout itself): every array identical, bit for bit.
+    scene = BridgedScene(periodic, rows=[0, 3, 5]) if size == "small" else big_periodic
+    plain = WRITERS[kind](scene, tmp_path / "plain.vtu", encoding=encoding)
+    packed = WRITERS[kind](scene, tmp_path / "packed.vtu", encoding=encoding, compress=True)
+    a, b = read_vtu_stdlib(plain), read_vtu_stdlib(packed)
+    assert not a["compressed"] and b["compressed"]
+    same_vtu(a, b)
+    if size == "big" and kind != "domain":
+        assert packed.stat().st_size < 0.9 * plain.stat().st_size
+
+
+def test_compressed_vtu_multiblock_layout(big_periodic, tmp_path):
+    # The header of the positions array: ceil(nbytes / 32768) blocks, last partial size.
+    path = io.write_vtu(big_periodic, tmp_path / "p.vtu", compress=True)
+    data = path.read_bytes()
+    root = ET.fromstring(data.split(b"<AppendedData")[0] + b"</VTKFile>")
+    elem = root.find("UnstructuredGrid/Piece/Points/DataArray")
+    appended = data[data.rindex(b'encoding="raw">') :]
+    appended = appended[appended.index(b"_") + 1 :]
+    off = int(elem.get("offset"))
+    nbytes = big_periodic.n * 3 * 8
+    head = np.frombuffer(appended[off : off + 24], "<u8")
+    assert list(head) == [-(-nbytes // 32768), 32768, nbytes % 32768]
+
+
+@pytest.mark.parametrize("encoding", ["raw", "base64"])
+def test_compressed_vtu_meshio(periodic, big_periodic, tmp_path, encoding):
+    # Reference: meshio's reader on the uncompressed file of the same frame.
+    # (meshio 5.3 cannot read the uncompressed raw domain file, whose field data it
+    # misparses, nor files with no cells; VTK reads both. So particles and interactions.)
+    meshio = pytest.importorskip("meshio")
+    for scene in (BridgedScene(periodic, rows=[1, 2]), big_periodic):
+        for kind in ("particles", "interactions"):
+            write = WRITERS[kind]
+            m0 = meshio.read(write(scene, tmp_path / f"{kind}0.vtu", encoding=encoding))
+            m1 = meshio.read(
+                write(scene, tmp_path / f"{kind}1.vtu", encoding=encoding, compress=True)
+            )
+            assert np.array_equal(m0.points, m1.points), kind
+            assert [c.type for c in m0.cells] == [c.type for c in m1.cells]
+            for c0, c1 in zip(m0.cells, m1.cells):
+                assert np.array_equal(c0.data, c1.data)
+            for d0, d1 in ((m0.point_data, m1.point_data), (m0.field_data, m1.field_data)):
+                assert d0.keys() == d1.keys()
+                for name in d0:
+                    assert np.array_equal(d0[name], d1[name]), (kind, name)
+            assert m0.cell_data.keys() == m1.cell_data.keys()
+            for name in m0.cell_data:
+                assert np.array_equal(m0.cell_data[name][0], m1.cell_data[name][0]), name
+    m = meshio.read(tmp_path / "particles1.vtu")
+    assert np.array_equal(m.points, big_periodic.positions)
+    assert np.array_equal(m.point_data["velocity"], big_periodic.velocities)
+
+
+@pytest.mark.parametrize("encoding", ["raw", "base64"])
+def test_compressed_vtu_vtk_reader(big_periodic, periodic, tmp_path, encoding):
+    # Reference: VTK's own XML reader (ParaView's) on compressed files vs the scene.
+    vtk = pytest.importorskip("vtk")
+    from vtk.util.numpy_support import vtk_to_numpy
+
+    def read(path):
+        reader = vtk.vtkXMLUnstructuredGridReader()
+        reader.SetFileName(str(path))
+        reader.Update()
+        assert reader.GetErrorCode() == 0
+        return reader.GetOutput()
+
+    scene = big_periodic
+    grid = read(io.write_vtu(scene, tmp_path / "p.vtu", encoding=encoding, compress=True))
+    assert grid.GetNumberOfPoints() == scene.n
+    assert np.array_equal(vtk_to_numpy(grid.GetPoints().GetData()), scene.positions)
+    pd = grid.GetPointData()
+    assert np.array_equal(vtk_to_numpy(pd.GetArray("force")), scene.forces)
+    assert np.array_equal(vtk_to_numpy(pd.GetArray("id")), np.arange(scene.n))
+    inter = scene.interactions()
+    path = io.write_interactions_vtu(
+        scene, tmp_path / "i.vtu", "all", encoding=encoding, compress=True
+    )
+    grid = read(path)
+    assert grid.GetNumberOfCells() == len(inter["i"])
+    cd = grid.GetCellData()
+    for name in ("normal_force", "force", "capillary_force", "bridge_volume"):
+        assert np.array_equal(vtk_to_numpy(cd.GetArray(name)), inter[name]), name
+    # an empty selection compressed: zero blocks
+    empty = read(
+        io.write_interactions_vtu(
+            periodic, tmp_path / "b.vtu", "bridges", encoding=encoding, compress=True
+        )
+    )
+    assert empty.GetNumberOfCells() == 0
+
+
+def test_compressed_empty_selection_stdlib(periodic, tmp_path):
+    g = read_vtu_stdlib(
+        io.write_interactions_vtu(periodic, tmp_path / "b.vtu", "bridges", compress=True)
+    )
+    assert g["compressed"] and g["n_cells"] == 0 and g["CellData"]["normal_force"].shape == (0,)
+
+
+def test_series_compressed(tmp_path):
+    # Reference: an uncompressed series of the same frames.
+    scene = lattice_scene(steps=0)
+    with io.VTKSeries(tmp_path / "a") as plain, io.VTKSeries(tmp_path / "b", compress=True) as z:
+        for _ in range(2):
+            scene.run(3)
+            plain.write(scene)
+            z.write(scene)
+    for kind in ("particles", "interactions", "domain"):
+        for k in range(2):
+            name = f"frame_{kind}_{k:06d}.vtu"
+            a = read_vtu_stdlib(tmp_path / "a" / name)
+            b = read_vtu_stdlib(tmp_path / "b" / name)
+            assert b["compressed"] and not a["compressed"]
+            same_vtu(a, b)
+    with pytest.raises(TypeError, match="compress"):
+        io.VTKSeries(tmp_path / "c", compress="zlib")
+    with pytest.raises(TypeError, match="compress"):
+        io.write_vtu(scene, tmp_path / "x.vtu", compress=1)
+
+
+# ---------------------------------------------------------------------------- HDF5 interactions
+
+
+@pytest.mark.parametrize("which", ["contacts", "bridges", "active", "all"])
+def test_h5_trajectory_interactions_ragged_round_trip(tmp_path, which):
+    # Reference: scene.interactions() of each frame, rows selected by their flags, bit for
+    # bit; dry frames have no bridge columns, stored as zeros / False.
+    pytest.importorskip("h5py")
+    # Four frames: dry, wetted (toroidal law, fast) on the drying path (bridges on every
+    # pair within the rupture distance), then two suction changes: the row counts change.
+    path = tmp_path / "t.h5"
+    ref = []
+    scene = lattice_scene(steps=0)
+    steps = [
+        lambda: None,
+        lambda: scene.wet(wd.Water("toroidal", suction=3000.0, path="drying")),
+        lambda: scene.set_suction(20000.0),
+        lambda: scene.set_suction(1000.0),
+    ]
+    with io.H5Trajectory(path, interactions=which, compression="gzip") as traj:
+        for change in steps:
+            change()
+            scene.run(3)
+            traj.write(scene)
+            ref.append(scene.interactions())
+    data, units = io.read_trajectory(path, with_units=True)
+    frames = data["interactions"]
+    assert len(frames) == 4 == len(data["time"])
+    counts = []
+    for got, inter in zip(frames, ref):
+        p = len(inter["i"])
+        contact = inter["in_contact"]
+        bridge = inter.get("bridge", np.zeros(p, bool))
+        sel = {
+            "contacts": contact,
+            "bridges": bridge,
+            "active": contact | bridge,
+            "all": np.ones(p, bool),
+        }[which]
+        counts.append(int(sel.sum()))
+        assert got["i"].dtype == np.int32 and got["bridge"].dtype == bool
+        for name in (
+            "i",
+            "j",
+            "image",
+            "in_contact",
+            "normal_force",
+            "tangential_force",
+            "force",
+            "gap",
+            "branch",
+        ):
+            assert np.array_equal(got[name], inter[name][sel]), name
+        for name in ("bridge", "capillary_force", "bridge_volume"):
+            expect = inter[name][sel] if name in inter else np.zeros(counts[-1])
+            assert np.array_equal(got[name], expect), name
+    if which in ("bridges", "active"):
+        assert counts[0] < counts[1]  # the dry frame has fewer (no) bridges: ragged
+    if which == "bridges":
+        assert counts[0] == 0 and counts[1] > 0
+        assert frames[1]["capillary_force"].min() > 0 and frames[1]["bridge_volume"].min() > 0
+    assert units["interactions"] == {
+        "i": "1",
+        "j": "1",
+        "image": "1",
+        "in_contact": "1",
+        "bridge": "1",
+        "normal_force": "N",
+        "tangential_force": "N",
+        "force": "N",
+        "capillary_force": "N",
+        "bridge_volume": "m^3",
+        "gap": "m",
+        "branch": "m",
+    }
+    # frame selections
+    part = io.read_trajectory(path, frames=slice(1, 3))
+    assert len(part["interactions"]) == 2 and part["positions"].shape[0] == 2
+    assert np.array_equal(part["interactions"][1]["force"], frames[2]["force"])
+    one = io.read_trajectory(path, frames=-1)
+    assert isinstance(one["interactions"], dict)
+    assert np.array_equal(one["interactions"]["bridge_volume"], frames[3]["bridge_volume"])
+
+
+def test_h5_trajectory_interactions_append_walls(tmp_path):
+    # Reference: scene.interactions() of a dry wall scene at each write, across two sessions
+    # (mode "a" keeps the file's selection); dry columns read back as zeros / False.
+    h5py = pytest.importorskip("h5py")
+    scene = wall_scene()
+    path = tmp_path / "w.h5"
+    ref = []
+    with io.H5Trajectory(path, interactions="all") as traj:
+        traj.write(scene)
+        ref.append(scene.interactions())
+    scene.run(20)
+    with io.H5Trajectory(path, mode="a") as traj:
+        assert traj.interactions == "all"
+        traj.write(scene)
+        ref.append(scene.interactions())
+    frames = io.read_trajectory(path)["interactions"]
+    assert len(frames) == 2 and len(ref[0]["i"]) > 0 and ref[1]["in_contact"].any()
+    for got, inter in zip(frames, ref):
+        for name in ("i", "j", "normal_force", "force", "in_contact", "gap"):
+            assert np.array_equal(got[name], inter[name]), name
+        assert not got["bridge"].any() and not got["capillary_force"].any()
+    with h5py.File(path, "r") as f:
+        offsets = f["interactions/offsets"][()]
+        assert list(offsets) == [0, len(ref[0]["i"]), len(ref[0]["i"]) + len(ref[1]["i"])]
+        assert f["interactions"].attrs["which"] == "all"
+    with pytest.raises(ValueError, match="interactions"):
+        io.H5Trajectory(tmp_path / "x.h5", interactions="chains")

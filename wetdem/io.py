@@ -2,9 +2,11 @@
 
 VTK XML files (``.vtu``, format version 1.0, little-endian, UInt64 block headers) are written
 by hand, without a VTK dependency, either as raw appended binary (compact, the default) or as
-base64 inline data. Every float array is Float64, so values read back are bit-identical to the
-scene's. SI units throughout: lengths [m], velocities [m/s], angular velocities [rad/s],
-forces [N], torques [N m], stresses [Pa] (compression positive), volumes [m^3], time [s].
+base64 inline data, optionally zlib-compressed (``compress=True``, VTK's
+``vtkZLibDataCompressor`` block layout, lossless). Every float array is Float64, so values read
+back are bit-identical to the scene's. SI units throughout: lengths [m], velocities [m/s],
+angular velocities [rad/s], forces [N], torques [N m], stresses [Pa] (compression positive),
+volumes [m^3], time [s].
 
 * :func:`write_vtu` - particles as points with vertex cells;
 * :func:`write_interactions_vtu` - interactions (contacts, bridges) as line cells;
@@ -19,6 +21,7 @@ from __future__ import annotations
 
 import base64
 import os
+import zlib
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
@@ -44,6 +47,9 @@ __all__ = [
 
 _ENCODINGS = ("raw", "base64")
 _WHICH = ("contacts", "bridges", "active", "all")
+
+_ZLIB_BLOCK = 32768  # uncompressed bytes per compressed block (VTK's default)
+_ZLIB_LEVEL = 6
 
 _VTK_VERTEX = 1
 _VTK_LINE = 3
@@ -103,8 +109,11 @@ def _end_counts(inter, n, flag):
 class _VTUWriter:
     """Collects the arrays of one VTK UnstructuredGrid piece and writes the XML file."""
 
-    def __init__(self, encoding: str):
+    def __init__(self, encoding: str, compress: bool = False):
         self.encoding = _check_choice("encoding", encoding, _ENCODINGS)
+        if not isinstance(compress, (bool, np.bool_)):
+            raise TypeError(f"compress must be True or False, got {compress!r}")
+        self.compress = bool(compress)
         self.blocks: list[bytes] = []  # appended blocks (raw encoding)
         self.offset = 0
 
@@ -116,7 +125,10 @@ class _VTUWriter:
             raise TypeError(f"array {name!r}: dtype {a.dtype} has no VTK type here")
         ncomp = 1 if a.ndim == 1 else int(np.prod(a.shape[1:]))
         payload = a.tobytes()
-        header = np.uint64(len(payload)).astype("<u8").tobytes()
+        if self.compress:
+            header, payload = _zlib_blocks(payload)
+        else:
+            header = np.uint64(len(payload)).astype("<u8").tobytes()
         attrs = f'type="{vtype}" Name={quoteattr(name)}'
         if a.ndim > 1:
             attrs += f' NumberOfComponents="{ncomp}"'
@@ -137,7 +149,9 @@ class _VTUWriter:
         parts = [
             '<?xml version="1.0"?>\n',
             '<VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian" '
-            'header_type="UInt64">\n',
+            'header_type="UInt64"'
+            + (' compressor="vtkZLibDataCompressor"' if self.compress else "")
+            + ">\n",
             "  <UnstructuredGrid>\n",
         ]
         if field:
@@ -171,6 +185,19 @@ class _VTUWriter:
             f.write(b"</VTKFile>\n")
 
 
+def _zlib_blocks(payload: bytes) -> tuple[bytes, bytes]:
+    """VTK compressed-data layout: the data cut into blocks of ``_ZLIB_BLOCK`` bytes, each
+    zlib-compressed; header (UInt64) ``[n_blocks, block_size, last_block_size, c_1 ... c_n]``
+    with ``last_block_size`` the uncompressed size of a partial last block (0 if it is full)
+    and ``c_k`` the compressed sizes. Returns (header bytes, concatenated blocks)."""
+    n = len(payload)
+    blocks = [
+        zlib.compress(payload[k : k + _ZLIB_BLOCK], _ZLIB_LEVEL) for k in range(0, n, _ZLIB_BLOCK)
+    ]
+    header = [len(blocks), _ZLIB_BLOCK, n % _ZLIB_BLOCK] + [len(b) for b in blocks]
+    return np.asarray(header, dtype="<u8").tobytes(), b"".join(blocks)
+
+
 def _frame_field(scene) -> dict:
     return {
         "TimeValue": np.array([scene.time], dtype="<f8"),
@@ -179,7 +206,7 @@ def _frame_field(scene) -> dict:
 
 
 # ---------------------------------------------------------------------------- VTU writers
-def write_vtu(scene, path, *, encoding: str = "raw") -> Path:
+def write_vtu(scene, path, *, encoding: str = "raw", compress: bool = False) -> Path:
     """Write the particles of ``scene`` as a VTK UnstructuredGrid (``.vtu``).
 
     One point per particle at its centre (``scene.positions`` [m]) with one vertex cell each.
@@ -199,11 +226,14 @@ def write_vtu(scene, path, *, encoding: str = "raw") -> Path:
         Output file, conventionally ending in ``.vtu``.
     encoding : {"raw", "base64"}
         Raw appended binary (smaller, faster) or base64 inline data (pure text).
+    compress : bool
+        zlib-compress every data array (``compressor="vtkZLibDataCompressor"``, 32 KiB
+        blocks, level 6); lossless, read by VTK/ParaView and meshio.
 
     Returns the path written.
     """
     path = _check_path("path", path)
-    w = _VTUWriter(encoding)
+    w = _VTUWriter(encoding, compress)
     n = scene.n
     inter = scene.interactions()
     point_data = {
@@ -259,7 +289,9 @@ def _select(inter: dict, which: str) -> np.ndarray:
     return contact | bridge
 
 
-def write_interactions_vtu(scene, path, which: str = "contacts", *, encoding: str = "raw") -> Path:
+def write_interactions_vtu(
+    scene, path, which: str = "contacts", *, encoding: str = "raw", compress: bool = False
+) -> Path:
     """Write the sphere-sphere interactions of ``scene`` as line cells (``.vtu``).
 
     Each selected interaction row is one line of two points of its own: the centre of ``i`` and
@@ -280,10 +312,12 @@ def write_interactions_vtu(scene, path, which: str = "contacts", *, encoding: st
         Rows with ``in_contact``; rows with ``bridge``; rows with either; every candidate pair
         of the neighbour list (including pairs with no force).
     encoding : {"raw", "base64"}
+    compress : bool
+        zlib-compressed data arrays (see :func:`write_vtu`).
     """
     which = _check_choice("which", which, _WHICH)
     path = _check_path("path", path)
-    w = _VTUWriter(encoding)
+    w = _VTUWriter(encoding, compress)
     inter = scene.interactions()
     sel = _select(inter, which)
     p = int(np.count_nonzero(sel))
@@ -338,12 +372,13 @@ def domain_corners(scene) -> np.ndarray:
     return lo + frac * (hi - lo)
 
 
-def write_domain_vtu(scene, path, *, encoding: str = "raw") -> Path:
+def write_domain_vtu(scene, path, *, encoding: str = "raw", compress: bool = False) -> Path:
     """Write the outline of the periodic cell or wall box: 8 corners, 12 line cells.
 
-    Field data: ``TimeValue`` [s], ``step``, ``volume`` [m^3], ``periodic`` (0/1)."""
+    Field data: ``TimeValue`` [s], ``step``, ``volume`` [m^3], ``periodic`` (0/1).
+    ``encoding``, ``compress``: as in :func:`write_vtu`."""
     path = _check_path("path", path)
-    w = _VTUWriter(encoding)
+    w = _VTUWriter(encoding, compress)
     field = _frame_field(scene)
     field["volume"] = np.array([scene.volume], dtype="<f8")
     field["periodic"] = np.array([int(scene.periodic)], dtype="<i4")
@@ -384,6 +419,8 @@ class VTKSeries:
     domain : bool
         Also write the cell / wall box outline per frame.
     encoding : {"raw", "base64"}
+    compress : bool
+        zlib-compressed data arrays in every file (see :func:`write_vtu`).
     mode : {"w", "a"}
         "w" starts a new series (existing collections of that prefix are replaced); "a"
         appends to the collections found in ``directory``, after their last frame.
@@ -399,6 +436,7 @@ class VTKSeries:
         which: str | None = "contacts",
         domain: bool = True,
         encoding: str = "raw",
+        compress: bool = False,
         mode: str = "w",
     ):
         self.directory = _check_path("directory", directory)
@@ -410,6 +448,8 @@ class VTKSeries:
         self.which = which
         self.domain = bool(domain)
         self.encoding = _check_choice("encoding", encoding, _ENCODINGS)
+        _VTUWriter(encoding, compress)  # validates compress
+        self.compress = bool(compress)
         _check_choice("mode", mode, ("w", "a"))
         self.directory.mkdir(parents=True, exist_ok=True)
         self.kinds = ["particles"]
@@ -450,12 +490,11 @@ class VTKSeries:
                 "run the scene between frames"
             )
         k = len(self)
+        opts = {"encoding": self.encoding, "compress": self.compress}
         writers = {
-            "particles": lambda p: write_vtu(scene, p, encoding=self.encoding),
-            "interactions": lambda p: write_interactions_vtu(
-                scene, p, self.which, encoding=self.encoding
-            ),
-            "domain": lambda p: write_domain_vtu(scene, p, encoding=self.encoding),
+            "particles": lambda p: write_vtu(scene, p, **opts),
+            "interactions": lambda p: write_interactions_vtu(scene, p, self.which, **opts),
+            "domain": lambda p: write_domain_vtu(scene, p, **opts),
         }
         for kind in self.kinds:
             name = f"{self.prefix}_{kind}_{k:06d}.vtu"
@@ -582,6 +621,23 @@ def _h5py():
 _TRAJ_FORMAT = "wetdem-trajectory"
 _TRAJ_FIELDS = ("positions", "velocities", "angular_velocities", "forces", "torques")
 _STRESS_KEYS = {"stress": "total", "stress_contact": "contact", "stress_capillary": "capillary"}
+# Interaction rows stored per frame: name -> (dtype, row shape, unit). Missing keys of
+# Scene.interactions() (dry scenes have no bridge columns) are stored as zeros.
+_INTER_FIELDS = {
+    "i": ("<i4", (), "1"),
+    "j": ("<i4", (), "1"),
+    "image": ("<i1", (3,), "1"),
+    "in_contact": ("u1", (), "1"),
+    "bridge": ("u1", (), "1"),
+    "normal_force": ("<f8", (), "N"),
+    "tangential_force": ("<f8", (3,), "N"),
+    "force": ("<f8", (3,), "N"),
+    "capillary_force": ("<f8", (), "N"),
+    "bridge_volume": ("<f8", (), "m^3"),
+    "gap": ("<f8", (), "m"),
+    "branch": ("<f8", (3,), "m"),
+}
+_INTER_BOOL = ("in_contact", "bridge")
 
 
 class H5Trajectory:
@@ -595,7 +651,17 @@ class H5Trajectory:
       ``forces`` [N], ``torques`` [N m]), ``cell_matrix`` (F, 3, 3) [m] (columns are cell
       vectors) for periodic scenes or ``walls`` (F, 2, 3) [m] (lower, upper) for wall boxes,
       and if ``stress`` the Love-Weber stresses ``stress``, ``stress_contact`` and
-      ``stress_capillary`` (F, 3, 3) [Pa], compression positive.
+      ``stress_capillary`` (F, 3, 3) [Pa], compression positive;
+    * if ``interactions``: the group ``interactions`` holds the selected rows of
+      :meth:`wetdem.Scene.interactions` of every frame, ragged, concatenated frame after frame
+      (compressed-row layout): ``offsets`` (F + 1,) int64, frame k's rows being
+      ``offsets[k]:offsets[k+1]``, and one dataset of shape (P_total, ...) per column: ``i``,
+      ``j`` (int32), ``image`` (int8, 3), ``in_contact``, ``bridge`` (uint8 0/1),
+      ``normal_force`` [N], ``tangential_force`` (3) [N], ``force`` (3) [N] (total force on
+      j from i, contact + capillary), ``capillary_force`` [N] (attractive >= 0),
+      ``bridge_volume`` [m^3], ``gap`` [m] (overlap = -gap), ``branch`` (3) [m] (centre i to
+      the image of centre j). The group's attribute ``which`` records the selection.
+      :func:`read_trajectory` returns them as one dict of arrays per frame.
 
     File attributes: ``format`` = "wetdem-trajectory", ``version``, ``n``, ``periodic``.
     The file is flushed after each frame.
@@ -611,6 +677,10 @@ class H5Trajectory:
         ``angular_velocities``, ``forces``, ``torques``.
     stress : bool
         Store the three stress tensors each frame.
+    interactions : {"contacts", "bridges", "active", "all"} or None
+        Interaction rows stored each frame (selection as in :func:`write_interactions_vtu`:
+        solid contacts, liquid bridges, either, or every candidate pair); None (default)
+        for none. In mode "a" the file's choice is kept.
     compression : None or "gzip"
         HDF5 filter for the per-frame datasets (lossless).
     """
@@ -622,6 +692,7 @@ class H5Trajectory:
         *,
         fields=("positions", "velocities", "angular_velocities"),
         stress: bool = True,
+        interactions: str | None = None,
         compression: str | None = None,
     ):
         h5py = _h5py()
@@ -633,6 +704,8 @@ class H5Trajectory:
             _check_choice("fields", f, _TRAJ_FIELDS)
         if len(set(fields)) != len(fields):
             raise ValueError(f"fields has duplicates: {fields}")
+        if interactions is not None:
+            _check_choice("interactions", interactions, _WHICH)
         self.compression = compression
         if mode == "a":
             if not self.path.exists():
@@ -643,12 +716,15 @@ class H5Trajectory:
                 raise ValueError(f"path: {self.path} is not a wetdem trajectory")
             self.fields = tuple(f for f in _TRAJ_FIELDS if f in self.file)
             self.stress = "stress" in self.file
+            group = self.file.get("interactions")
+            self.interactions = None if group is None else str(group.attrs["which"])
         else:
             self.file = h5py.File(self.path, mode)
             self.file.attrs["format"] = _TRAJ_FORMAT
             self.file.attrs["version"] = 1
             self.fields = fields
             self.stress = bool(stress)
+            self.interactions = interactions
 
     def __len__(self) -> int:
         return int(self.file["time"].shape[0]) if "time" in self.file else 0
@@ -706,8 +782,44 @@ class H5Trajectory:
         if self.stress:
             for name, part in _STRESS_KEYS.items():
                 self._append(name, scene.stress(part))
+        if self.interactions is not None:
+            self._append_interactions(scene.interactions())
         f.flush()
         return len(self) - 1
+
+    def _append_interactions(self, inter: dict) -> None:
+        g = self.file.get("interactions")
+        if g is None:
+            g = self.file.create_group("interactions")
+            g.attrs["which"] = self.interactions
+            d = g.create_dataset("offsets", data=np.zeros(1, np.int64), maxshape=(None,))
+            d.attrs["units"] = "1"
+            for name, (dtype, shape, unit) in _INTER_FIELDS.items():
+                row_bytes = np.dtype(dtype).itemsize * int(np.prod(shape, dtype=int))
+                d = g.create_dataset(
+                    name,
+                    shape=(0, *shape),
+                    maxshape=(None, *shape),
+                    dtype=dtype,
+                    chunks=(max(1, 65536 // row_bytes), *shape),
+                    compression=self.compression,
+                )
+                d.attrs["units"] = unit
+        sel = _select(inter, self.interactions)
+        p = int(np.count_nonzero(sel))
+        offsets = g["offsets"]
+        start = int(offsets[-1])
+        for name, (dtype, shape, _) in _INTER_FIELDS.items():
+            if name in inter:
+                rows = np.asarray(inter[name])[sel]
+            else:
+                rows = np.zeros((p, *shape))
+            d = g[name]
+            d.resize(start + p, axis=0)
+            d[start:] = rows.astype(dtype).reshape(p, *shape)
+        # the offsets go last: a frame is listed only once all its rows are in
+        offsets.resize(offsets.shape[0] + 1, axis=0)
+        offsets[-1] = start + p
 
     def close(self) -> None:
         if self.file is not None and self.file.id.valid:
@@ -728,16 +840,42 @@ def _read_h5_datasets(path, frames=None):
     with h5py.File(path, "r") as f:
 
         def visit(name, obj):
-            if isinstance(obj, h5py.Dataset):
+            if isinstance(obj, h5py.Dataset) and not name.startswith("interactions/"):
                 per_frame = frames is not None and obj.shape and name not in ("radii", "masses")
                 data[name] = obj[frames] if per_frame else obj[()]
                 if "units" in obj.attrs:
-                    u = obj.attrs["units"]
-                    units[name] = u.decode() if isinstance(u, bytes) else str(u)
+                    units[name] = _unit_attr(obj)
 
         f.visititems(visit)
         attrs = {k: f.attrs[k] for k in f.attrs}
+        if "interactions" in f and attrs.get("format") == _TRAJ_FORMAT:
+            data["interactions"], units["interactions"] = _read_interactions(
+                f["interactions"], frames
+            )
     return data, units, attrs
+
+
+def _unit_attr(obj) -> str:
+    u = obj.attrs["units"]
+    return u.decode() if isinstance(u, bytes) else str(u)
+
+
+def _read_interactions(g, frames):
+    """Per-frame dicts of the ragged interaction rows of frames ``frames`` (None: all)."""
+    offsets = g["offsets"][()]
+    n_frames = len(offsets) - 1
+    picked = np.arange(n_frames)[frames if frames is not None else slice(None)]
+    names = [n for n in _INTER_FIELDS if n in g]
+    units = {n: _unit_attr(g[n]) for n in names}
+    out = []
+    for k in np.atleast_1d(picked):
+        a, b = int(offsets[k]), int(offsets[k + 1])
+        rows = {n: g[n][a:b] for n in names}
+        for n in _INTER_BOOL:
+            if n in rows:
+                rows[n] = rows[n].astype(bool)
+        out.append(rows)
+    return (out[0] if np.ndim(picked) == 0 else out), units
 
 
 def read_trajectory(path, frames=None, *, with_units: bool = False):
@@ -746,6 +884,12 @@ def read_trajectory(path, frames=None, *, with_units: bool = False):
     ``frames``: optional index or slice along the frame axis (``radii`` and ``masses`` are
     always whole). With ``with_units``, returns ``(data, units)`` with ``units`` a dict
     name -> unit string.
+
+    A trajectory written with ``interactions`` has ``data["interactions"]``: a list with one
+    dict per frame (a single dict when ``frames`` is an int) of the rows of that frame,
+    name -> array (``i``, ``j``, ``image``, ``in_contact`` and ``bridge`` as bool,
+    ``normal_force`` ..., see :class:`H5Trajectory`), and ``units["interactions"]`` a dict
+    name -> unit.
     """
     data, units, attrs = _read_h5_datasets(path, frames)
     if attrs.get("format") != _TRAJ_FORMAT:
