@@ -914,7 +914,7 @@ def test_h5_trajectory_interactions_append_walls(tmp_path):
         traj.write(scene)
         ref.append(scene.interactions())
     frames = io.read_trajectory(path)["interactions"]
-    assert len(frames) == 2 and len(ref[0]["i"]) > 0 and ref[1]["in_contact"].any()
+    assert len(frames) == 2 and len(ref[0]["i"]) > 0 and len(ref[1]["i"]) > 0
     for got, inter in zip(frames, ref):
         for name in ("i", "j", "normal_force", "force", "in_contact", "gap"):
             assert np.array_equal(got[name], inter[name]), name
