@@ -389,7 +389,8 @@ def sweep(
         parameters, ``seed``, the summary values (named as in the summary; a name that clashes
         with a parameter or with the columns below gets the prefix ``result_``), ``status``
         ("ok" or "failed"), ``cached`` (True when finished in an earlier run), ``error``
-        ("Type: message", None when ok), ``wall_time`` [s] of the task call, ``key`` and
+        ("Type: message", missing (None or NaN) when ok), ``wall_time`` [s] of the task call,
+        ``key`` and
         ``path`` (the result file, or the error file of a failed task). Full results:
         :func:`load_result` on ``path``. ``df.attrs["cache_dir"]`` is the directory.
 
