@@ -7,13 +7,14 @@ stresses and strains compression positive.
 
 from importlib.metadata import PackageNotFoundError, version
 
-from . import _core, analysis, capillary, history, io, packing, paths, psd
+from . import _core, analysis, capillary, history, io, packing, paths, psd, studies
 from .domain import PeriodicCell, WallBox
 from .errors import SimulationError
 from .history import History
 from .materials import Material
 from .paths import PathResult
 from .scene import Scene, estimate_timestep
+from .sweep import sweep
 from .threads import get_num_threads, num_threads, set_num_threads
 from .water import Water
 
@@ -36,6 +37,7 @@ __all__ = [
     "get_num_threads",
     "set_num_threads",
     "num_threads",
+    "sweep",
     "analysis",
     "capillary",
     "history",
@@ -43,4 +45,5 @@ __all__ = [
     "packing",
     "paths",
     "psd",
+    "studies",
 ]
