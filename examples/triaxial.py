@@ -59,8 +59,8 @@ def main(n=1000, confining=10e3, suction=None, axial_strain=0.15, out="triaxial.
         print(f"friction angle from the contact stresses at peak: {phi_c:.1f} degrees")
         print(f"capillary stress at peak: p_cap = {h['p_capillary'][k]:.1f} Pa")
     ax = res.plot()
-    what = "dry" if dry else f"s = {suction:.0f} Pa"
-    ax.set_title(f"triaxial, {n} spheres, sigma3 = {confining / 1e3:.0f} kPa, {what}")
+    what = "dry" if dry else f"s = {suction / 1e3:.1f} kPa"
+    ax.set_title(f"{n} spheres, $\\sigma_3$ = {confining / 1e3:.0f} kPa, {what}", fontsize=10)
     ax.figure.tight_layout()
     ax.figure.savefig(out, dpi=100)
     csv = out.rsplit(".", 1)[0] + ".csv"

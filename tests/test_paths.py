@@ -276,3 +276,13 @@ def test_resume_missing_checkpoint(tmp_path):
     with pytest.raises(FileNotFoundError, match="checkpoint"):
         paths.resume(tmp_path / "none")
     shutil.rmtree(tmp_path)
+
+
+def test_suction_during_compaction_gives_looser_sample():
+    # reference: seed 001 (loose samples are made by compacting under suction: the bridges'
+    # cohesion holds open structures), against the same gas compacted dry
+    dry, rep_dry = wd.packing.periodic(300, PSD, MAT, stress=2e3, seed=4)
+    water = wd.Water("young_laplace_table", suction=S20, path="drying")
+    wet, rep_wet = wd.packing.periodic(300, PSD, MAT, stress=2e3, seed=4, water=water)
+    assert rep_wet.porosity > rep_dry.porosity + 0.02
+    assert wet.hydraulic_state()["n_bridges"] > 0

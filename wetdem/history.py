@@ -276,12 +276,12 @@ class History:
         if ax is None:
             _, ax = plt.subplots(figsize=(5, 3.5))
         xs = self[x]
-        fx, xl = (100.0, f"{x} [%]") if UNITS.get(x) == "1" and "strain" in x else (1.0, x)
+        fx, xl = (100.0, f"{x.replace('_', ' ')} [%]") if "strain" in x else (1.0, x)
         if x in UNITS and UNITS[x] == "Pa":
             fx, xl = 1e-3, f"{x} [kPa]"
-        fy, yl = 1.0, ", ".join(ys)
+        fy, yl = 1.0, ys[0] if len(ys) == 1 else ""
         if all(UNITS.get(k) == "Pa" for k in ys):
-            fy, yl = 1e-3, f"{', '.join(ys)} [kPa]"
+            fy, yl = 1e-3, f"{ys[0] if len(ys) == 1 else 'stress'} [kPa]"
         if scale is not None:
             fx, fy = scale
         for k in ys:
