@@ -152,6 +152,8 @@ def test_suction_path_wetting_drying(wet_dense):
     assert np.all(np.diff(sr[np.flatnonzero(dry)]) < 0)  # drying: Sr falls
     assert r.summary["unconverged_stages"] == 0
     assert scene.water.path == "drying"
+    assert h["suction"][0] == pytest.approx(S20)  # the initial record: before the path
+    assert np.allclose(h["suction"][1:], np.r_[wet_s, dry_s])
     # at the same suction the drying state holds more bridges (hysteresis of the bridge
     # network), and at equal Sr too: compare on the drying branch's Sr range
     nb = h["n_bridges"]

@@ -591,12 +591,12 @@ class _Suction(_Path):
         return None
 
     def setup(self):
-        p = self.params
+        # the suction of a stage is applied by advance(): the initial record is the state
+        # before the path, and a resumed path finds its suction in the checkpoint
         for k in range(3):
-            self.set_servo(k, p["stress"])
-        st = self.state.setdefault("stage", 0)
-        if st < len(p["suctions"]):
-            self.apply_stage(st)
+            self.set_servo(k, self.params["stress"])
+        self.state.setdefault("stage", 0)
+        self.state.setdefault("applied", -1)
 
     def apply_stage(self, st):
         p, s = self.params, self.scene
@@ -612,6 +612,9 @@ class _Suction(_Path):
     def advance(self):
         p, s = self.params, self.scene
         st = self.state["stage"]
+        if self.state["applied"] != st:
+            self.apply_stage(st)
+            self.state["applied"] = st
         used = self.state.setdefault("stage_steps", 0)
         k = self.run(p["chunk"])
         used += k
@@ -630,8 +633,6 @@ class _Suction(_Path):
             self.state["stage_steps"] = 0
             if st + 1 >= len(p["suctions"]):
                 self.state["done"] = True
-            else:
-                self.apply_stage(st + 1)
         return k
 
     def summary(self):
