@@ -42,7 +42,7 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
   const double* w = p.omega.data();
   const Mat3 h = cell.h, L = cell.L;
   const bool per = periodic, rot = rotations;
-  const double step = dt;
+  const double step = eval_dt_;  // 0 when re-evaluating a state: springs do not advance
   Mat3 sigma = Mat3::Zero();
 
   auto body = [&](Index k, std::array<double, 12>& acc) {
@@ -159,7 +159,7 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
   viscous += tot[10];
   if (need_stress || need_power) {
     stress_now_ = sigma / cell.volume();
-    if (need_power) energy.boundary_work += -(sigma.cwiseProduct(L)).sum() * dt;
+    if (need_power) energy.boundary_work += -(sigma.cwiseProduct(L)).sum() * step;
   }
 }
 
@@ -188,7 +188,7 @@ void Scene::wall_forces(const Law& law, double& dissipation) {
     const contact::NormalResponse nr = law.normal(-gap, -vrel, p.radius[i], kWallRadius, p.mass[i]);
     wall_contacts.fn[k] = nr.force;
     acc[wall] += nr.force;
-    acc[6] += (nr.force - nr.elastic) * (-vrel) * dt;
+    acc[6] += (nr.force - nr.elastic) * (-vrel) * eval_dt_;
   };
   const auto tot = block_sum<7>(nw, body);
   for (int q = 0; q < 6; ++q) walls.force[q] = tot[q];
@@ -474,12 +474,16 @@ Index Scene::run(Index n) {
   error.clear();
   error_step = -1;
   if (!forces_valid_) {
+    // Forces of the current state, without advancing the tangential springs or the
+    // dissipation books: evaluating a state twice must not change it (invalidation is neutral).
+    eval_dt_ = 0.0;
     rebuild();
     compute_forces();
     sum_and_kick(0.0);
     apply_control();
     forces_valid_ = true;
   }
+  eval_dt_ = dt;
   for (Index s = 0; s < n; ++s) {
     auto t0 = Clock::now();
     kick_drift();

@@ -97,6 +97,7 @@ class Scene {
  private:
   friend struct SceneCheckpoint;  // the bindings' exact save/load of every field
   bool forces_valid_ = false;
+  double eval_dt_ = 0;  // time step of the force evaluation: dt in steps, 0 on re-evaluation
   bool force_rebuild_ = false;
   std::vector<double> pos_at_build_;
   Mat3 h_at_build_ = Mat3::Identity();
