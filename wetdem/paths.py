@@ -208,6 +208,19 @@ class _Path:
         m = m if max_rate is None else max_rate
         self.scene.set_stress_target(axis, stress, gain=g, max_rate=m)
 
+    def settled(self, target, used: int) -> tuple[bool, float]:
+        """(ok, stress error): every controlled stress within ``stress_tol`` of ``target``
+        (scalar or (3,)), the unbalanced force ratio below ``tolerance``, after ``min_steps``
+        (params)."""
+        p = self.params
+        err = float(np.max(np.abs(_measured(self.scene) / np.asarray(target) - 1.0)))
+        ok = (
+            used >= p.get("min_steps", 0)
+            and err < p["stress_tol"]
+            and self.scene.unbalanced_force_ratio() < p["tolerance"]
+        )
+        return ok, err
+
     def relax(self, limit: float, max_steps: int, chunk: int) -> int:
         """Hold the boundaries' strain rates at zero on strain-controlled axes and run until the
         unbalanced force ratio is below ``limit``; returns the steps."""
@@ -371,8 +384,7 @@ class _Isotropic(_Path):
         k = self.run(min(p["chunk"], p["max_steps"] - self.state.setdefault("used", 0)))
         self.state["used"] += k
         self.record()
-        err = float(np.max(np.abs(_measured(self.scene) / p["stress"] - 1.0)))
-        ok = err < p["stress_tol"] and self.scene.unbalanced_force_ratio() < p["tolerance"]
+        ok, err = self.settled(p["stress"], self.state["used"])
         if ok:
             self.state.update(done=True, converged=True)
         elif self.state["used"] >= p["max_steps"]:
@@ -610,7 +622,7 @@ class _Suction(_Path):
         s.set_suction(new)
 
     def advance(self):
-        p, s = self.params, self.scene
+        p = self.params
         st = self.state["stage"]
         if self.state["applied"] != st:
             self.apply_stage(st)
@@ -619,12 +631,7 @@ class _Suction(_Path):
         k = self.run(p["chunk"])
         used += k
         self.state["stage_steps"] = used
-        err = float(np.max(np.abs(_measured(s) / p["stress"] - 1.0)))
-        ok = (
-            used >= p["min_steps"]
-            and err < p["stress_tol"]
-            and s.unbalanced_force_ratio() < p["tolerance"]
-        )
+        ok, _ = self.settled(p["stress"], used)
         if ok or used >= p["max_steps_per_stage"]:
             self.record(stage=st, converged=bool(ok))
             if not ok:
@@ -734,13 +741,7 @@ class _Probe(_Path):
         k = self.run(p["chunk"])
         used += k
         self.state["stage_steps"] = used
-        target = np.asarray(p["targets"][1 if self.state.get("probing") else 0])
-        err = float(np.max(np.abs(_measured(s) / target - 1.0)))
-        ok = (
-            used >= p["min_steps"]
-            and err < p["stress_tol"]
-            and s.unbalanced_force_ratio() < p["tolerance"]
-        )
+        ok, err = self.settled(p["targets"][1 if self.state.get("probing") else 0], used)
         if ok or used >= p["max_steps"]:
             if not ok:
                 self.state.update(
