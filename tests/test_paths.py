@@ -88,6 +88,28 @@ def test_triaxial_holds_lateral_stress(dense, wet_dense, wet):
         assert s["friction_angle_peak"] > s["friction_angle_contact_peak"]
 
 
+@pytest.fixture(scope="module")
+def box(tmp_path_factory):
+    scene, _ = wd.packing.box(300, PSD, MAT, stress=10e3, seed=1)
+    f = tmp_path_factory.mktemp("paths") / "box.npz"
+    scene.save(f)
+    return f
+
+
+@pytest.mark.parametrize("inertial, tol", [(1e-3, 0.03), (1e-4, 0.01)])
+def test_triaxial_in_wall_box(box, inertial, tol):
+    # reference: the walls' lateral stress targets; walls answer to their servo through the
+    # grains, so the gain ceiling is lower than in a cell and the error scales with the rate
+    # (measured 2.2 % at I = 1e-3, 0.8 % at I = 1e-4: the docstring's figures)
+    scene = wd.Scene.load(box)
+    r = paths.triaxial(scene, 10e3, axial_strain=0.01, inertial_number=inertial, progress=False)
+    assert r.summary["lateral_error_max"] < tol
+    lo, hi = scene.walls
+    h0 = r.history.reference[2, 2]
+    assert r.history["axial_strain"][-1] == pytest.approx(1 - (hi[2] - lo[2]) / h0, rel=1e-12)
+    assert r.summary["peak_deviator"] > 0
+
+
 def test_triaxial_quasi_static_criterion(dense):
     # reference: the criterion itself - with max_unbalanced set, every record after a pause
     # is below it; pausing costs extra steps

@@ -81,7 +81,7 @@ def boundary_matrix(scene) -> np.ndarray:
     edge lengths [m]."""
     if scene.periodic:
         return np.array(scene.cell_matrix, dtype=float)
-    lo, hi = scene.walls()
+    lo, hi = scene.walls
     return np.diag(hi - lo)
 
 

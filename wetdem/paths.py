@@ -129,7 +129,8 @@ def servo_rates(scene, stress: float, inertial_number: float = 1e-3) -> tuple[fl
     With :math:`\dot\varepsilon_I = I / (\bar d \sqrt{\rho / \sigma})` the strain rate of
     ``inertial_number`` I: gain :math:`300\,\dot\varepsilon_I` and max rate
     :math:`10\,\dot\varepsilon_I`, each capped by the compaction servo of
-    :func:`wetdem.packing.periodic` (gain cap twice its gain). The stress error has a linear
+    :func:`wetdem.packing.periodic` (gain cap 2 x its gain in a cell, 5 x with walls, below
+    the measured oscillation onsets). The stress error has a linear
     zone of 1/300 (0.33 %); outside it the boundary moves at 10 x the quasi-static rate. The
     compaction servo itself (up to 5e-4 strain per step) is made for gases: on a dense sample
     it overshoots (unloading 10 -> 5 kPa compacted the sample by 0.27 % through a dynamic
@@ -141,7 +142,11 @@ def servo_rates(scene, stress: float, inertial_number: float = 1e-3) -> tuple[fl
     r = float(inertial_number) / (
         _mean_diameter(scene) * math.sqrt(scene.material.density / stress)
     )
-    return min(300.0 * r, 2.0 * cap_gain), min(10.0 * r, cap_rate)
+    # gain ceilings measured on 300 spheres at I = 1e-3: cell stable at 6000 1/s (= 2 x
+    # cap_gain), 20 000 oscillated; walls (cap_gain 136 1/s) stable at 700 and 1000 1/s
+    # (lateral error 2.8 %, 1.6 %), 1500 oscillated: walls get 5 x cap_gain
+    ceiling = (2.0 if scene.periodic else 5.0) * cap_gain
+    return min(300.0 * r, ceiling), min(10.0 * r, cap_rate)
 
 
 def _measured(scene) -> np.ndarray:
@@ -541,7 +546,10 @@ def triaxial(
     axial strain (default ``axial_strain / 100``), each with ``lateral_error`` (largest
     relative error of the lateral stresses) and ``relaxed_steps``. With ``max_unbalanced``,
     the straining pauses after a record interval whose unbalanced force ratio exceeds it,
-    until it is back below (``max_relax_steps`` at most per pause).
+    until it is back below (``max_relax_steps`` at most per pause). Walls respond to their
+    servo through the grains and allow a lower gain: on 300 spheres in a box at I = 1e-3 the
+    lateral error reached 2.8 % (1 % in a periodic cell); it scales with the strain rate, so
+    a lower inertial number holds the walls closer.
 
     Summary: ``peak_deviator`` [Pa] (signed :math:`\sigma_a - \sigma_r`, total stress) and its
     ``axial_strain_at_peak``, ``friction_angle_peak`` (:math:`\arcsin((\sigma_1 - \sigma_3) /
