@@ -357,7 +357,8 @@ def test_task_key_stable():
     )
     env = dict(os.environ, PYTHONHASHSEED="12345")
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, check=True)
-    assert out.stdout.decode().strip() == k
+    # last line: an editable install's rebuild-on-import may print before it
+    assert out.stdout.decode().strip().splitlines()[-1] == k
 
 
 def test_grid_forms_and_summary(threads, tmp_path, capfd):
