@@ -46,6 +46,10 @@ from pathlib import Path
 import numpy as np
 
 HERE = Path(__file__).resolve().parent
+# The shared machine is oversubscribed: spinning OpenMP threads (wetdem, YADE -j2) and
+# busy-polling MPI ranks (LIGGGHTS -np 2) then lose whole time slices. Threads that sleep
+# when idle are kept for every code (set before libgomp is loaded; YADE inherits it).
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 sys.path.insert(0, str(HERE / "peers"))
 
 import checks  # noqa: E402
@@ -61,6 +65,7 @@ SCENES = {
     "wet-soulie": {"packing": "hertz_mindlin", "peer": "liggghts", "water": "soulie"},
 }
 YADE = shutil.which("yade")
+RATE_SCALE = 1.0
 
 
 # ----------------------------------------------------------------------------- scene set-up
@@ -125,7 +130,7 @@ def wetdem_scene(name: str, p: C.Packing, wet: dict | None):
         total = wet["volume"] * n_contacts
         w = total * 1000.0 / float(np.sum(s.masses))
         s.wet(wd.Water(wet["law"], water_content=w, contact_angle=C.CONTACT_ANGLE))
-    s.set_strain_rate([0.0, 0.0, C.strain_rate()])
+    s.set_strain_rate([0.0, 0.0, C.strain_rate() * RATE_SCALE])
     return s
 
 
@@ -165,7 +170,7 @@ def run_yade(name, p_path, p, wet, threads, warmup, steps, tmp) -> dict:
         "density": C.DENSITY,
         "local_damping": C.LOCAL_DAMPING,
         "timestep": p.timestep,
-        "strain_rate": C.strain_rate(),
+        "strain_rate": C.strain_rate() * RATE_SCALE,
         "warmup": warmup,
         "steps": steps,
         "stress_at_zero": True,
@@ -207,7 +212,7 @@ def run_liggghts(name, p, wet, procs, warmup, steps, tmp) -> dict:
         "friction_deg": C.FRICTION_DEG,
         "restitution": L.textbook_restitution(beta),
         "timestep": p.timestep,
-        "strain_rate": C.strain_rate(),
+        "strain_rate": C.strain_rate() * RATE_SCALE,
         "skin": 0.25 * float(np.median(p.radii)),  # wetdem's default Verlet skin
         "warmup": warmup,
         "steps": steps,
@@ -265,9 +270,17 @@ def main(argv=None):
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
     ap.add_argument("--scenes", nargs="+", default=list(SCENES), choices=list(SCENES))
+    ap.add_argument(
+        "--rate-scale",
+        type=float,
+        default=1.0,
+        help="multiply the axial strain rate (0: same steps at fixed cell, for the stress check)",
+    )
     ap.add_argument("--no-check", action="store_true", help="skip the two-sphere checks")
     ap.add_argument("--json", help="write every figure to this file")
     a = ap.parse_args(argv)
+    global RATE_SCALE
+    RATE_SCALE = a.rate_scale
 
     have = {"yade": YADE is not None, "liggghts": L.available()}
     print(f"date {datetime.datetime.now().isoformat(timespec='seconds')}, commit {git_commit()}")
@@ -322,7 +335,6 @@ def bench_size(n, a, have) -> dict:
     t0 = time.time()
     packs = {law: C.packing(n, law) for law in {SCENES[s]["packing"] for s in a.scenes}}
     print(f"packings ready ({time.time() - t0:.0f} s)")
-    paths = {law: C.cache_dir() / f"packing-{law}-{n}-{C.SEED}.npz" for law in packs}
     wets = {}
     for s in a.scenes:
         law = SCENES[s]["water"]
@@ -334,6 +346,9 @@ def bench_size(n, a, have) -> dict:
         tmps = {s: Path(tmp) / s for s in a.scenes}
         for d in tmps.values():
             d.mkdir()
+        paths = {law: Path(tmp) / f"packing-{law}.npz" for law in packs}
+        for law, p in packs.items():  # the export every code reads
+            p.save(paths[law])
         for rep in range(a.repeats):
             for th in a.threads:
                 for s in a.scenes:
@@ -353,7 +368,8 @@ def bench_size(n, a, have) -> dict:
                     last[(s, "peer", th)] = q
                     print(
                         f"  n={n} rep {rep} {s} {th} thr: wetdem {r['seconds']:.3f} s, "
-                        f"{peer} {q['seconds']:.3f} s",
+                        f"{peer} {q['seconds']:.3f} s"
+                        + ("" if q.get("whitelisted", True) else " (LIGGGHTS unoptimised model)"),
                         flush=True,
                     )
     return summarise(n, a, packs, wets, times, last)
@@ -369,8 +385,9 @@ def summarise(n, a, packs, wets, times, last) -> dict:
             f"dt {p.timestep:.4g} s, cell {np.diag(p.cell)[0] * 1e3:.2f} mm"
         )
     print(
-        f"{'scene':12s} {'thr':>3s} {'wetdem Mps/s':>12s} {'peer':>9s} {'peer Mps/s':>11s} "
-        f"{'ratio':>6s} {'per core w/p':>13s}"
+        "particle-steps/s (M), same thread / MPI-rank count on both sides (per core = /thr)\n"
+        f"{'scene':12s} {'thr':>3s} {'wetdem':>12s} {'peer':>9s} {'peer':>11s} "
+        f"{'wetdem/peer':>11s}"
     )
     for s in a.scenes:
         peer = SCENES[s]["peer"]
@@ -386,7 +403,7 @@ def summarise(n, a, packs, wets, times, last) -> dict:
                 mp = statistics.median(tp)
                 pp = n * a.steps / mp
                 row.update(peer=peer, peer_seconds=tp, peer_rate=pp, ratio=pw / pp)
-                line += f" {peer:>9s} {pp / 1e6:11.3f} {pw / pp:6.2f} {pw / pp:13.2f}"
+                line += f" {peer:>9s} {pp / 1e6:11.3f} {pw / pp:11.2f}"
             rows[th] = row
             print(line)
         if len(a.threads) > 1 and rows[a.threads[0]].get("peer_rate"):

@@ -105,7 +105,34 @@ class Packing:
             )
 
 
+BASE = 500  # spheres of the compacted packing that larger scenes tile
+
+
 def packing(n: int, law: str, seed: int = SEED, verbose=True) -> Packing:
+    """The scene's packing of ``n`` spheres.
+
+    ``n = BASE k^3`` with k > 1: the compacted BASE-sphere packing tiled k x k x k (an exact
+    periodic copy: the same contacts, forces and stress, k^3 times the work per step; on the
+    shared 2-core machine compacting thousands of spheres took longer than the time we had).
+    Otherwise a packing of n spheres compacted by :func:`compacted`.
+    """
+    k = round((n / BASE) ** (1 / 3))
+    if n != BASE and k > 1 and k**3 * BASE == n:
+        return tiled(packing(BASE, law, seed, verbose), k)
+    return compacted(n, law, seed, verbose)
+
+
+def tiled(p: Packing, k: int) -> Packing:
+    """``p`` repeated k x k x k times in a cell k times larger (orthogonal cells)."""
+    edge = np.diag(p.cell)
+    shifts = np.array([(a, b, c) for a in range(k) for b in range(k) for c in range(k)]) * edge
+    pos = (p.positions[None, :, :] + shifts[:, None, :]).reshape(-1, 3)
+    radii = np.tile(p.radii, k**3)
+    report = dict(p.report, tiled_from=p.n, tiles=k**3)
+    return Packing(p.law, pos, radii, p.cell * k, p.timestep, report)
+
+
+def compacted(n: int, law: str, seed: int = SEED, verbose=True) -> Packing:
     """The dense packing of the scene (compaction friction 0, then the material's friction,
     10 kPa), built once and cached on disk (same seed, same bits)."""
     path = cache_dir() / f"packing-{law}-{n}-{seed}.npz"

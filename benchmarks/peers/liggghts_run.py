@@ -185,8 +185,21 @@ def run(cfg, workdir, procs=1, timeout=3600) -> dict:
     if procs > 1:
         if MPIRUN is None:
             raise RuntimeError("mpirun not found: LIGGGHTS runs on more cores through MPI only")
-        cmd = [MPIRUN, "--allow-run-as-root", "--oversubscribe", "-np", str(procs), *cmd]
+        cmd = [
+            MPIRUN,
+            "--allow-run-as-root",
+            "--oversubscribe",
+            "--mca",
+            "mpi_yield_when_idle",
+            "1",
+            "-np",
+            str(procs),
+            *cmd,
+        ]
     res = subprocess.run(cmd, capture_output=True, text=True, cwd=workdir, timeout=timeout)
     if res.returncode != 0:
         raise RuntimeError(f"LIGGGHTS failed ({res.returncode}):\n{res.stdout[-3000:]}{res.stderr}")
-    return parse_log(res.stdout)
+    out = parse_log(res.stdout)
+    # LIGGGHTS compiles a fast path only for the model combinations of its whitelist
+    out["whitelisted"] = "not located in any whitelist" not in res.stdout
+    return out
