@@ -441,5 +441,34 @@ def summarise(n, a, packs, wets, times, last) -> dict:
     return out
 
 
+def markdown(reports) -> str:
+    """PEERS.md throughput table from the --json files of one or more invocations."""
+    out = [
+        "| n | scene | threads | wetdem [M/s] | peer | peer [M/s] | wetdem/peer | paired "
+        "| runs wetdem/peer [s] | target |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for rep in reports:
+        for n, size in rep["sizes"].items():
+            for s, sc in size["scenes"].items():
+                for th, row in sc["rows"].items():
+                    if "peer_rate" not in row:
+                        continue
+                    target = 8 if row["peer"] == "yade" else 2
+                    tw, tp = row["wetdem_seconds"], row["peer_seconds"]
+                    # median of the ratios of the runs made back to back
+                    paired = statistics.median(b / a for a, b in zip(tw, tp))
+                    runs = " ".join(f"{a:.2f}/{b:.2f}" for a, b in zip(tw, tp))
+                    out.append(
+                        f"| {n} | {s} | {th} | {row['wetdem_rate'] / 1e6:.3f} | {row['peer']} | "
+                        f"{row['peer_rate'] / 1e6:.3f} | {row['ratio']:.2f} | {paired:.2f} "
+                        f"| {runs} | {target} |"
+                    )
+    return "\n".join(out)
+
+
 if __name__ == "__main__":
-    main()
+    if sys.argv[1:2] == ["--markdown"]:
+        print(markdown([json.loads(Path(f).read_text()) for f in sys.argv[2:]]))
+    else:
+        main()
