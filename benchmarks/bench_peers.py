@@ -1,13 +1,14 @@
 """wetdem side by side with YADE and LIGGGHTS on the same scenes (issue 7, peer part).
 
 Usage:
-    python benchmarks/bench_peers.py [--n 3000] [--steps 1000] [--repeats 3] [--threads 1 2]
+    python benchmarks/bench_peers.py [--n 500 4000] [--steps S] [--repeats 3] [--threads 1 2]
                                      [--scenes dry-linear dry-hertz wet-willett wet-soulie]
                                      [--no-check] [--json out.json]
 
 Scenes (fixed, seeded; benchmarks/peers/common.py): spheres with diameters uniform by mass in
 [1, 3] mm (dmax/dmin = 3), dense periodic packings at 10 kPa made by wetdem.packing.periodic
-(compaction friction 0, then 30 degrees), exported (positions, radii, cell) to the peers; every
+(compaction friction 0, then 30 degrees; 500 spheres, tiled k x k x k for n = 500 k^3, cached
+in build/peers-cache), exported (positions, radii, cell) to the peers; every
 code starts from that state (zero velocities, no history) with the same time step and runs the
 same warm-up and timed step counts under an axial strain rate along z (inertial number 1e-3,
 lateral strain 0).
@@ -22,6 +23,7 @@ lateral strain 0).
 * wet-soulie: dry-hertz + Soulie bridges (wetdem ``soulie`` vs LIGGGHTS ``cohesion
   easo/capillary/viscous``, fluid viscosity 0), wetdem's V equal to LIGGGHTS' mean bridge volume.
 
+Results and their discussion: benchmarks/PEERS.md (``--markdown FILE.json...`` prints its table).
 Timings: wetdem in this process (``Scene.run`` only), YADE's ``O.run`` timed inside YADE,
 LIGGGHTS' own "Loop time"; start-up, packing and I/O excluded. YADE runs on 1 or 2 OpenMP
 threads (``-j``), LIGGGHTS on 1 or 2 MPI ranks (it has no threads). Runs are interleaved
@@ -264,8 +266,16 @@ def git_commit() -> str:
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--n", type=int, nargs="+", default=[3000])
-    ap.add_argument("--steps", type=int, default=1000)
+    ap.add_argument(
+        "--n",
+        type=int,
+        nargs="+",
+        default=[500, 4000],
+        help="sphere counts; 500 k^3 tiles the 500-sphere packing, others are compacted",
+    )
+    ap.add_argument(
+        "--steps", type=int, default=None, help="timed steps (default 1e6 / n, at least 100)"
+    )
     ap.add_argument("--warmup", type=int, default=20)
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
@@ -332,6 +342,8 @@ def run_checks(have) -> dict:
 
 
 def bench_size(n, a, have) -> dict:
+    steps = a.steps or max(100, round(1e6 / n))  # default: 1e6 particle-steps per run
+    a = argparse.Namespace(**{**vars(a), "steps": steps})
     t0 = time.time()
     packs = {law: C.packing(n, law) for law in {SCENES[s]["packing"] for s in a.scenes}}
     print(f"packings ready ({time.time() - t0:.0f} s)")
