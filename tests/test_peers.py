@@ -108,3 +108,24 @@ def test_soulie_matches_liggghts(r1, r2, content):
     assert c["rupture_distance"] == pytest.approx(c["wetdem_rupture_distance"], rel=1e-12)
     w = wd.capillary.evaluate("soulie", r1, r2, 1.01 * c["rupture_distance"], volume=c["volume"])
     assert not bool(w["exists"])
+
+
+@pytest.mark.parametrize("k", [2, 3])
+def test_tiled_packing_is_an_exact_periodic_copy(k):
+    # reference: periodicity: k^3 images of a periodic cell are the same material state, so
+    # the Love stress is unchanged and every contact appears k^3 times
+    import common as C
+
+    x, r, dom = wd.packing.gas(60, wd.psd.uniform_by_mass(1e-3, 3e-3), solid_fraction=0.3, seed=4)
+    r = 1.15 * r  # overlaps, so that there are contacts
+    p = C.Packing("linear", x, r, dom.matrix, 1e-7, {})
+    q = C.tiled(p, k)
+    assert q.n == k**3 * p.n
+    out = []
+    for pk in (p, q):
+        s = wd.Scene(pk.positions, pk.radii, C.linear_material(), wd.PeriodicCell(pk.cell))
+        s.run(0)
+        out.append((s.stress(), int(np.count_nonzero(s.interactions()["in_contact"]))))
+    assert out[0][1] > 0
+    assert out[1][1] == k**3 * out[0][1]
+    np.testing.assert_allclose(out[1][0], out[0][0], rtol=1e-10, atol=1e-10 * abs(out[0][0]).max())
