@@ -78,7 +78,18 @@ from . import _core
 
 _cc = _core.capillary
 
-__all__ = ["evaluate", "laws", "get_table", "set_cache_dir", "RESOLUTIONS", "TABLE_DOMAIN"]
+__all__ = [
+    "evaluate",
+    "laws",
+    "get_table",
+    "set_cache_dir",
+    "choose_law",
+    "LawChoice",
+    "NoLawWithinTolerance",
+    "BENCHMARK_NS",
+    "RESOLUTIONS",
+    "TABLE_DOMAIN",
+]
 
 #: Table grid sizes (n_ln_u, n_ln_r, n_eta) per resolution.
 RESOLUTIONS = {"coarse": (25, 8, 12), "default": (49, 14, 20), "fine": (73, 20, 28)}
@@ -442,3 +453,428 @@ def evaluate(
             f"contact_angle={t[i]!r}"
         )
     return {k: np.asarray(v).reshape(shape) for k, v in out.items()}
+
+
+# ====================================================================== choosing a law
+#: Cost [ns per bridge] of each candidate law: the evaluator's C++ ``eval()`` alone in a loop,
+#: one thread (what a scene's interaction loop pays per bridge and step), measured by
+#: benchmarks/bench_capillary.py at commit 7d96569 and recorded in
+#: benchmarks/CAPILLARY_RESULTS.md ("C++ eval ns" column). Keys: (law, table resolution).
+BENCHMARK_NS = {
+    ("young_laplace", None): 407_097.0,
+    ("young_laplace_table", "coarse"): 165.0,
+    ("young_laplace_table", "default"): 167.0,
+    ("young_laplace_table", "fine"): 177.0,
+    ("toroidal", None): 19_438.0,
+    ("willett", None): 123.0,
+    ("willett_simple", None): 33.0,
+    ("rabinovich", None): 63.0,
+    ("soulie", None): 52.0,
+    ("richefeu", None): 36.0,
+}
+
+_SUCTION_CANDIDATES = (
+    ("young_laplace_table", "coarse"),
+    ("young_laplace_table", "default"),
+    ("young_laplace_table", "fine"),
+    ("toroidal", None),
+    ("young_laplace", None),
+)
+_VOLUME_CANDIDATES = (
+    ("willett_simple", None),
+    ("richefeu", None),
+    ("soulie", None),
+    ("rabinovich", None),
+    ("willett", None),
+)
+_CHOICE_CACHE: dict = {}
+
+
+class NoLawWithinTolerance(ValueError):
+    """No candidate law meets the tolerance; ``evidence`` is the :class:`LawChoice` (with
+    ``law`` None) holding every candidate's measured errors."""
+
+    def __init__(self, message, evidence):
+        super().__init__(message)
+        self.evidence = evidence
+
+
+def _label(law, resolution):
+    return law if resolution is None else f"{law}[{resolution}]"
+
+
+class LawChoice:
+    """What :func:`choose_law` returns: the chosen law and the evidence.
+
+    Attributes
+    ----------
+    law : str or None
+        The cheapest law meeting the tolerance (None inside :class:`NoLawWithinTolerance`).
+    options : dict
+        Extra :class:`wetdem.Water` / :func:`evaluate` keywords (``{"resolution": ...}`` for
+        the tables), empty otherwise.
+    max_error, cost_ns : float
+        The chosen law's measured maximum relative error and its cost per bridge [ns].
+    candidates : list of dict
+        Every candidate, cheapest first: ``name``, ``law``, ``options``, ``max_error``,
+        ``median_error``, ``p95_error``, ``lost`` (fraction of samples where the exact bridge
+        exists and the law has none: error 1 there), ``ns``, ``passes``, ``note``.
+    samples : dict of numpy.ndarray
+        The sample points (``r1``, ``r2``, ``gap``, ``suction``, ``contact_angle``,
+        ``volume``) and the exact ``force`` at them.
+    tolerance, control, quantity, speed_source, n_dropped
+        The request; where the costs come from; volume control only: the drawn points with no
+        exact bridge of non-negative suction at that volume and gap (not used).
+    """
+
+    def __init__(self, **kw):
+        self.__dict__.update(kw)
+
+    def water(self, **kwargs):
+        """A :class:`wetdem.Water` with the chosen law (``kwargs``: suction or
+        water_content, path, contact_angle...)."""
+        from .water import Water
+
+        return Water(self.law, **{**self.options, **kwargs})
+
+    def table(self) -> str:
+        """The evidence as a Markdown table."""
+        rows = [
+            "| law | ns/bridge | max error | p95 | median | lost | within tolerance |",
+            "|---|---|---|---|---|---|---|",
+        ]
+        for c in self.candidates:
+            rows.append(
+                f"| {c['name']} | {c['ns']:.4g} | {c['max_error']:.2e} | {c['p95_error']:.2e} "
+                f"| {c['median_error']:.2e} | {c['lost']:.3f} | {'yes' if c['passes'] else 'no'} "
+                f"{c['note']} |"
+            )
+        return "\n".join(rows)
+
+    def __repr__(self) -> str:
+        return (
+            f"<LawChoice {_label(self.law, self.options.get('resolution'))}: max error "
+            f"{self.max_error:.2e} <= {self.tolerance:.2e}, {self.cost_ns:.4g} ns/bridge, "
+            f"{len(self.samples['gap'])} samples>"
+        )
+
+
+def _range(name, x, lo_min=None, hi_max=None, positive=False):
+    try:
+        lo, hi = (float(x[0]), float(x[1]))
+    except (TypeError, IndexError, ValueError) as exc:
+        raise ValueError(f"{name} must be a (low, high) pair") from exc
+    if not (np.isfinite(lo) and np.isfinite(hi)) or lo > hi:
+        raise ValueError(f"{name} must be finite with low <= high, got {(lo, hi)}")
+    if lo_min is not None and lo < lo_min:
+        raise ValueError(f"{name} low end must be >= {lo_min}, got {lo}")
+    if hi_max is not None and hi > hi_max:
+        raise ValueError(f"{name} high end must be <= {hi_max}, got {hi}")
+    if positive and lo <= 0:
+        raise ValueError(f"{name} must be > 0, got {(lo, hi)}")
+    return lo, hi
+
+
+def _unit_points(n, rng, theta):
+    """Corners of the unit 4-cube at every angle, then random points: (u (m, 4), angles)."""
+    corner = np.array(np.meshgrid(*[[0.0, 1.0]] * 4, indexing="ij")).reshape(4, -1).T
+    u = np.vstack([np.tile(corner, (len(theta), 1)), rng.uniform(0.0, 1.0, (n, 4))])
+    t = np.concatenate([np.repeat(theta, len(corner)), rng.choice(theta, n)])
+    return u, t
+
+
+def _scale(u, lo, hi, log):
+    if log and lo > 0:
+        return np.exp(np.log(lo) + u * (np.log(hi) - np.log(lo)))
+    return lo + u * (hi - lo)
+
+
+def _suction_samples(n, rng, radius, ratio, theta, gap, suction, gamma):
+    u, t = _unit_points(n, rng, theta)
+    r1 = _scale(u[:, 0], *radius, True)
+    r2 = r1 * _scale(u[:, 1], *ratio, True)
+    s = _scale(u[:, 2], *suction, True)
+    rup = evaluate("young_laplace", r1, r2, 0.0, suction=s, surface_tension=gamma, contact_angle=t)[
+        "rupture_distance"
+    ]
+    d = _scale(u[:, 3], *gap, False) * rup * (1.0 - 1e-9)
+    return {"r1": r1, "r2": r2, "gap": d, "suction": s, "contact_angle": t}, 0
+
+
+def _volume_samples(n, rng, radius, ratio, theta, gap, volume, gamma):
+    # Target volume and gap (a fraction of Lian's rupture distance (1 + theta/2) V^(1/3), the
+    # one the volume laws use). The suction of the exact bridge with that volume at that gap
+    # is found by bisection in ln s on the default table (at a fixed gap the volume falls as
+    # the suction rises), then the exact solver gives the reference there. Points needing a
+    # suction below the table domain (u < 1e-2: flat or convex menisci, near constant-volume
+    # rupture) or whose exact volume misses the range by > 0.1 % are dropped and counted.
+    u, t = _unit_points(n, rng, theta)
+    r1 = _scale(u[:, 0], *radius, True)
+    r2 = r1 * _scale(u[:, 1], *ratio, True)
+    vt = _scale(u[:, 2], *volume, True)
+    d = _scale(u[:, 3], *gap, False) * (1.0 + t / 2.0) * np.cbrt(vt)
+    half = 0.5 * (r1 + r2) / gamma
+    lo = np.log(TABLE_DOMAIN["u_min"] / half)
+    hi = np.log(TABLE_DOMAIN["u_max"] / half)
+
+    def wet_enough(ln_s):
+        ev = evaluate(
+            "young_laplace_table",
+            r1,
+            r2,
+            d,
+            suction=np.exp(ln_s),
+            surface_tension=gamma,
+            contact_angle=t,
+        )
+        return ev["exists"] & (ev["volume"] >= vt)
+
+    ok = wet_enough(lo)
+    for _ in range(48):
+        mid = 0.5 * (lo + hi)
+        w = wet_enough(mid)
+        lo, hi = np.where(w, mid, lo), np.where(w, hi, mid)
+    s = np.exp(lo)
+    ex = evaluate("young_laplace", r1, r2, d, suction=s, surface_tension=gamma, contact_angle=t)
+    v = ex["volume"]
+    keep = ok & ex["exists"] & (v >= volume[0] * (1 - 1e-3)) & (v <= volume[1] * (1 + 1e-3))
+    out = {"r1": r1, "r2": r2, "gap": d, "suction": s, "contact_angle": t}
+    return {k: x[keep] for k, x in out.items()}, int(np.count_nonzero(~keep))
+
+
+def _timed(law, res, smp, gamma, ref, control):
+    n = 20 if law == "young_laplace" else 20_000
+    k = np.arange(n) % len(smp["gap"])
+    kw = {"resolution": res} if res is not None else {}
+    ctl = {"suction": smp["suction"][k]} if control == "suction" else {"volume": ref[k]}
+    args = (smp["r1"][k], smp["r2"][k], smp["gap"][k])
+    best = np.inf
+    for _ in range(3):
+        t0 = time.perf_counter()
+        evaluate(
+            law, *args, surface_tension=gamma, contact_angle=smp["contact_angle"][k], **ctl, **kw
+        )
+        best = min(best, time.perf_counter() - t0)
+    return 1e9 * best / n
+
+
+def choose_law(
+    tolerance: float,
+    *,
+    suction=None,
+    volume=None,
+    radius=1e-4,
+    radius_ratio=(1.0, 1.0),
+    contact_angle=(0.0, 0.0),
+    control: str = "suction",
+    quantity="force",
+    gap=(0.0, 0.99),
+    surface_tension: float = 0.0728,
+    n_samples: int = 300,
+    seed: int = 0,
+    speed: str = "benchmark",
+) -> LawChoice:
+    r"""The cheapest capillary law whose measured error stays within ``tolerance``.
+
+    Every candidate law of the control mode is evaluated at the same sample of bridges drawn
+    over the scene's ranges and compared with the exact Young-Laplace solution
+    (:func:`evaluate` ``("young_laplace", ...)``) there, at call time (results are memoised
+    per argument set within the process). The error of a sample is the relative error
+    :math:`|X_{law}/X_{exact} - 1|` of the quantity (1 where the exact bridge exists and the
+    law has already ruptured); a law passes when the maximum over the sample is
+    :math:`\le` ``tolerance``. Of the passing laws the cheapest is returned.
+
+    Parameters
+    ----------
+    tolerance : float
+        Largest acceptable relative error (> 0).
+    suction : (low, high) [Pa]
+        Suction range of the scene; suction control only (log-uniform sampling).
+    volume : (low, high) [m^3]
+        Bridge volume range; volume control only (log-uniform). The exact reference bridge at
+        a volume and gap is found at the suction giving that volume (bisection on the
+        default table, then the exact solver there); points that would need a suction below
+        ``TABLE_DOMAIN["u_min"]`` (nearly flat or convex menisci, near constant-volume
+        rupture) are dropped and counted (``n_dropped``).
+    radius : float or (low, high) [m]
+        Radius of the smaller sphere of a pair (log-uniform over the range).
+    radius_ratio : (1, r_max)
+        Larger over smaller radius (log-uniform).
+    contact_angle : (low, high) [rad]
+        Sampled at low, middle and high only (one table per angle).
+    control : {"suction", "volume"}
+        Suction control: candidates ``young_laplace_table`` (coarse, default, fine),
+        ``toroidal`` and ``young_laplace`` (exact, always passes). Volume control: the closed
+        forms ``willett_simple``, ``richefeu`` (c = 0.9), ``soulie``, ``rabinovich``,
+        ``willett``, each evaluated at the exact bridge's volume.
+    quantity : "force", "volume" or a tuple of them
+        What is compared (the error is the largest over them); ``"volume"`` needs suction
+        control (volume laws take the volume as given).
+    gap : (low, high)
+        Gap range as fractions of the rupture distance: the exact one at the sample's suction
+        (suction control), Lian's :math:`(1+\theta/2)V^{1/3}` (volume control). The default
+        stops 1 % short of rupture: there every approximation's relative error tends to 1 (a
+        rupture distance off by 1e-5 already loses the bridge). Spurious bridges a law may
+        predict beyond the exact rupture are not tested.
+    surface_tension : float [N/m]
+    n_samples : int
+        Sample size (corners of the range box included; 300 takes ~1 s: two exact solves per
+        point).
+    seed : int
+        Random seed of the sample.
+    speed : {"benchmark", "measure"}
+        Cost per bridge: ``"benchmark"`` uses :data:`BENCHMARK_NS` (C++ ``eval()`` alone,
+        one thread, benchmarks/CAPILLARY_RESULTS.md); ``"measure"`` times :func:`evaluate`
+        now on 20 000 sample bridges (20 for the exact law; best of 3; includes ~60 ns of
+        Python validation and output allocation per bridge). Tables outside
+        :data:`TABLE_DOMAIN` fall back to the exact solver and are costed as it.
+
+    Returns
+    -------
+    LawChoice
+
+    Raises
+    ------
+    NoLawWithinTolerance
+        No candidate passes (volume control); its ``evidence`` holds the measurements.
+    ValueError
+        Bad arguments.
+    """
+    tol = float(tolerance)
+    if not np.isfinite(tol) or tol <= 0:
+        raise ValueError(f"tolerance must be a finite number > 0, got {tolerance!r}")
+    if control not in ("suction", "volume"):
+        raise ValueError(f"control must be 'suction' or 'volume', got {control!r}")
+    quantities = (quantity,) if isinstance(quantity, str) else tuple(quantity)
+    if not quantities or any(q not in ("force", "volume") for q in quantities):
+        raise ValueError(f"quantity must be 'force', 'volume' or a tuple of them, got {quantity!r}")
+    if control == "volume" and "volume" in quantities:
+        raise ValueError("quantity 'volume': volume-controlled laws take the volume as given")
+    if speed not in ("benchmark", "measure"):
+        raise ValueError(f"speed must be 'benchmark' or 'measure', got {speed!r}")
+    if control == "suction":
+        if suction is None or volume is not None:
+            raise ValueError("suction control needs suction=(low, high) and no volume")
+        ctl = _range("suction", suction, positive=True)
+    else:
+        if volume is None or suction is not None:
+            raise ValueError("volume control needs volume=(low, high) and no suction")
+        ctl = _range("volume", volume, positive=True)
+    rad = (radius, radius) if np.ndim(radius) == 0 else radius
+    rad = _range("radius", rad, positive=True)
+    ratio = _range("radius_ratio", radius_ratio, lo_min=1.0)
+    th = _range("contact_angle", contact_angle, lo_min=0.0)
+    if th[1] >= np.pi / 2:
+        raise ValueError("contact_angle must be below pi/2")
+    gp = _range("gap", gap, lo_min=0.0, hi_max=1.0)
+    gamma = float(surface_tension)
+    if not np.isfinite(gamma) or gamma <= 0:
+        raise ValueError("surface_tension must be > 0")
+    n = int(n_samples)
+    if n < 1:
+        raise ValueError("n_samples must be >= 1")
+
+    key = (tol, ctl, rad, ratio, th, control, quantities, gp, gamma, n, int(seed), speed)
+    if key in _CHOICE_CACHE:
+        choice = _CHOICE_CACHE[key]
+        if choice.law is None:
+            raise NoLawWithinTolerance("no law within tolerance (memoised)", choice)
+        return choice
+
+    rng = np.random.default_rng(seed)
+    theta = np.unique([th[0], 0.5 * (th[0] + th[1]), th[1]])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # measuring outside validity is the point
+        if control == "suction":
+            smp, dropped = _suction_samples(n, rng, rad, ratio, theta, gp, ctl, gamma)
+            cands = _SUCTION_CANDIDATES
+        else:
+            smp, dropped = _volume_samples(n, rng, rad, ratio, theta, gp, ctl, gamma)
+            cands = _VOLUME_CANDIDATES
+        if len(smp["gap"]) == 0:
+            raise ValueError("no exact bridge exists over these ranges")
+        common = dict(surface_tension=gamma, contact_angle=smp["contact_angle"])
+        geo = (smp["r1"], smp["r2"], smp["gap"])
+        ex = evaluate("young_laplace", *geo, suction=smp["suction"], **common)
+        use = ex["exists"]
+        smp = {k: v[use] for k, v in smp.items()}
+        ex = {k: v[use] for k, v in ex.items()}
+        geo = (smp["r1"], smp["r2"], smp["gap"])
+        common["contact_angle"] = smp["contact_angle"]
+        smp["volume"], smp["force"] = ex["volume"], ex["force"]
+        u = smp["suction"] * 0.5 * (smp["r1"] + smp["r2"]) / gamma
+        r_hi = np.maximum(smp["r1"], smp["r2"]) / np.minimum(smp["r1"], smp["r2"])
+        outside = bool(
+            np.any(u < TABLE_DOMAIN["u_min"])
+            or np.any(u > TABLE_DOMAIN["u_max"])
+            or np.any(r_hi > TABLE_DOMAIN["r_max"])
+        )
+        rows = []
+        for law, res in cands:
+            kw = {"resolution": res} if res is not None else {}
+            if control == "suction":
+                ev = (
+                    ex
+                    if law == "young_laplace"
+                    else evaluate(law, *geo, suction=smp["suction"], **common, **kw)
+                )
+            else:
+                ev = evaluate(law, *geo, volume=ex["volume"], **common)
+            lost = ex["exists"] & ~ev["exists"]
+            err = np.zeros(len(smp["gap"]))
+            for q in quantities:
+                e = np.abs(ev[q] / ex[q] - 1.0)
+                err = np.maximum(err, np.where(lost, 1.0, e))
+            note = ""
+            if speed == "benchmark":
+                ns = BENCHMARK_NS[(law, res)]
+            else:
+                ns = _timed(law, res, smp, gamma, ex["volume"], control)
+            if law == "young_laplace_table" and outside:
+                ns = max(ns, BENCHMARK_NS[("young_laplace", None)])
+                note = "(outside the table domain: exact solver fallback)"
+            rows.append(
+                {
+                    "name": _label(law, res),
+                    "law": law,
+                    "options": kw,
+                    "max_error": float(err.max()),
+                    "median_error": float(np.median(err)),
+                    "p95_error": float(np.quantile(err, 0.95)),
+                    "lost": float(np.mean(lost)),
+                    "ns": float(ns),
+                    "passes": bool(err.max() <= tol),
+                    "note": note,
+                }
+            )
+    rows.sort(key=lambda c: (c["ns"], c["max_error"]))
+    for a in smp.values():
+        a.setflags(write=False)
+    ok = [c for c in rows if c["passes"]]
+    best = ok[0] if ok else None
+    choice = LawChoice(
+        law=best["law"] if best else None,
+        options=dict(best["options"]) if best else {},
+        max_error=best["max_error"] if best else float("nan"),
+        cost_ns=best["ns"] if best else float("nan"),
+        tolerance=tol,
+        control=control,
+        quantity=quantities,
+        speed_source=(
+            "benchmarks/CAPILLARY_RESULTS.md (C++ eval, 1 thread, commit 7d96569)"
+            if speed == "benchmark"
+            else "measured now: wetdem.capillary.evaluate, best of 3"
+        ),
+        candidates=rows,
+        samples=smp,
+        n_dropped=dropped,
+    )
+    _CHOICE_CACHE[key] = choice
+    if best is None:
+        lowest = min(rows, key=lambda c: c["max_error"])
+        raise NoLawWithinTolerance(
+            f"no {control}-controlled law within tolerance {tol:g}: the most accurate, "
+            f"{lowest['name']}, has a maximum error of {lowest['max_error']:.3g}",
+            choice,
+        )
+    return choice
