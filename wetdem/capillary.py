@@ -658,6 +658,84 @@ def _timed(law, res, smp, gamma, ref, control):
     return 1e9 * best / n
 
 
+def _measure(ctl, rad, ratio, th, control, quantities, gp, gamma, n, seed, speed):
+    """Errors and costs of every candidate over one sample (memoised: independent of the
+    tolerance)."""
+    key = (ctl, rad, ratio, th, control, quantities, gp, gamma, n, seed, speed)
+    if key in _CHOICE_CACHE:
+        return _CHOICE_CACHE[key]
+    rng = np.random.default_rng(seed)
+    theta = np.unique([th[0], 0.5 * (th[0] + th[1]), th[1]])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # measuring outside validity is the point
+        if control == "suction":
+            smp, dropped = _suction_samples(n, rng, rad, ratio, theta, gp, ctl, gamma)
+            cands = _SUCTION_CANDIDATES
+        else:
+            smp, dropped = _volume_samples(n, rng, rad, ratio, theta, gp, ctl, gamma)
+            cands = _VOLUME_CANDIDATES
+        if len(smp["gap"]) == 0:
+            raise ValueError("no exact bridge exists over these ranges")
+        common = dict(surface_tension=gamma, contact_angle=smp["contact_angle"])
+        geo = (smp["r1"], smp["r2"], smp["gap"])
+        ex = evaluate("young_laplace", *geo, suction=smp["suction"], **common)
+        use = ex["exists"]
+        smp = {k: v[use] for k, v in smp.items()}
+        ex = {k: v[use] for k, v in ex.items()}
+        geo = (smp["r1"], smp["r2"], smp["gap"])
+        common["contact_angle"] = smp["contact_angle"]
+        smp["volume"], smp["force"] = ex["volume"], ex["force"]
+        u = smp["suction"] * 0.5 * (smp["r1"] + smp["r2"]) / gamma
+        r_hi = np.maximum(smp["r1"], smp["r2"]) / np.minimum(smp["r1"], smp["r2"])
+        outside = bool(
+            np.any(u < TABLE_DOMAIN["u_min"])
+            or np.any(u > TABLE_DOMAIN["u_max"])
+            or np.any(r_hi > TABLE_DOMAIN["r_max"])
+        )
+        rows = []
+        for law, res in cands:
+            kw = {"resolution": res} if res is not None else {}
+            if control == "suction":
+                ev = (
+                    ex
+                    if law == "young_laplace"
+                    else evaluate(law, *geo, suction=smp["suction"], **common, **kw)
+                )
+            else:
+                ev = evaluate(law, *geo, volume=ex["volume"], **common)
+            lost = ex["exists"] & ~ev["exists"]
+            err = np.zeros(len(smp["gap"]))
+            for q in quantities:
+                e = np.abs(ev[q] / ex[q] - 1.0)
+                err = np.maximum(err, np.where(lost, 1.0, e))
+            note = ""
+            if speed == "benchmark":
+                ns = BENCHMARK_NS[(law, res)]
+            else:
+                ns = _timed(law, res, smp, gamma, ex["volume"], control)
+            if law == "young_laplace_table" and outside:
+                ns = max(ns, BENCHMARK_NS[("young_laplace", None)])
+                note = "(outside the table domain: exact solver fallback)"
+            rows.append(
+                {
+                    "name": _label(law, res),
+                    "law": law,
+                    "options": kw,
+                    "max_error": float(err.max()),
+                    "median_error": float(np.median(err)),
+                    "p95_error": float(np.quantile(err, 0.95)),
+                    "lost": float(np.mean(lost)),
+                    "ns": float(ns),
+                    "note": note,
+                }
+            )
+    rows.sort(key=lambda c: (c["ns"], c["max_error"]))
+    for a in smp.values():
+        a.setflags(write=False)
+    _CHOICE_CACHE[key] = (rows, smp, dropped)
+    return rows, smp, dropped
+
+
 def choose_law(
     tolerance: float,
     *,
@@ -678,8 +756,9 @@ def choose_law(
 
     Every candidate law of the control mode is evaluated at the same sample of bridges drawn
     over the scene's ranges and compared with the exact Young-Laplace solution
-    (:func:`evaluate` ``("young_laplace", ...)``) there, at call time (results are memoised
-    per argument set within the process). The error of a sample is the relative error
+    (:func:`evaluate` ``("young_laplace", ...)``) there, at call time (the measurements are
+    memoised within the process per ranges and sample, so a sweep of tolerances measures
+    once). The error of a sample is the relative error
     :math:`|X_{law}/X_{exact} - 1|` of the quantity (1 where the exact bridge exists and the
     law has already ruptured); a law passes when the maximum over the sample is
     :math:`\le` ``tolerance``. Of the passing laws the cheapest is returned.
@@ -774,82 +853,10 @@ def choose_law(
     if n < 1:
         raise ValueError("n_samples must be >= 1")
 
-    key = (tol, ctl, rad, ratio, th, control, quantities, gp, gamma, n, int(seed), speed)
-    if key in _CHOICE_CACHE:
-        choice = _CHOICE_CACHE[key]
-        if choice.law is None:
-            raise NoLawWithinTolerance("no law within tolerance (memoised)", choice)
-        return choice
-
-    rng = np.random.default_rng(seed)
-    theta = np.unique([th[0], 0.5 * (th[0] + th[1]), th[1]])
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", UserWarning)  # measuring outside validity is the point
-        if control == "suction":
-            smp, dropped = _suction_samples(n, rng, rad, ratio, theta, gp, ctl, gamma)
-            cands = _SUCTION_CANDIDATES
-        else:
-            smp, dropped = _volume_samples(n, rng, rad, ratio, theta, gp, ctl, gamma)
-            cands = _VOLUME_CANDIDATES
-        if len(smp["gap"]) == 0:
-            raise ValueError("no exact bridge exists over these ranges")
-        common = dict(surface_tension=gamma, contact_angle=smp["contact_angle"])
-        geo = (smp["r1"], smp["r2"], smp["gap"])
-        ex = evaluate("young_laplace", *geo, suction=smp["suction"], **common)
-        use = ex["exists"]
-        smp = {k: v[use] for k, v in smp.items()}
-        ex = {k: v[use] for k, v in ex.items()}
-        geo = (smp["r1"], smp["r2"], smp["gap"])
-        common["contact_angle"] = smp["contact_angle"]
-        smp["volume"], smp["force"] = ex["volume"], ex["force"]
-        u = smp["suction"] * 0.5 * (smp["r1"] + smp["r2"]) / gamma
-        r_hi = np.maximum(smp["r1"], smp["r2"]) / np.minimum(smp["r1"], smp["r2"])
-        outside = bool(
-            np.any(u < TABLE_DOMAIN["u_min"])
-            or np.any(u > TABLE_DOMAIN["u_max"])
-            or np.any(r_hi > TABLE_DOMAIN["r_max"])
-        )
-        rows = []
-        for law, res in cands:
-            kw = {"resolution": res} if res is not None else {}
-            if control == "suction":
-                ev = (
-                    ex
-                    if law == "young_laplace"
-                    else evaluate(law, *geo, suction=smp["suction"], **common, **kw)
-                )
-            else:
-                ev = evaluate(law, *geo, volume=ex["volume"], **common)
-            lost = ex["exists"] & ~ev["exists"]
-            err = np.zeros(len(smp["gap"]))
-            for q in quantities:
-                e = np.abs(ev[q] / ex[q] - 1.0)
-                err = np.maximum(err, np.where(lost, 1.0, e))
-            note = ""
-            if speed == "benchmark":
-                ns = BENCHMARK_NS[(law, res)]
-            else:
-                ns = _timed(law, res, smp, gamma, ex["volume"], control)
-            if law == "young_laplace_table" and outside:
-                ns = max(ns, BENCHMARK_NS[("young_laplace", None)])
-                note = "(outside the table domain: exact solver fallback)"
-            rows.append(
-                {
-                    "name": _label(law, res),
-                    "law": law,
-                    "options": kw,
-                    "max_error": float(err.max()),
-                    "median_error": float(np.median(err)),
-                    "p95_error": float(np.quantile(err, 0.95)),
-                    "lost": float(np.mean(lost)),
-                    "ns": float(ns),
-                    "passes": bool(err.max() <= tol),
-                    "note": note,
-                }
-            )
-    rows.sort(key=lambda c: (c["ns"], c["max_error"]))
-    for a in smp.values():
-        a.setflags(write=False)
+    measured, smp, dropped = _measure(
+        ctl, rad, ratio, th, control, quantities, gp, gamma, n, int(seed), speed
+    )
+    rows = [{**c, "passes": bool(c["max_error"] <= tol)} for c in measured]
     ok = [c for c in rows if c["passes"]]
     best = ok[0] if ok else None
     choice = LawChoice(
@@ -869,7 +876,6 @@ def choose_law(
         samples=smp,
         n_dropped=dropped,
     )
-    _CHOICE_CACHE[key] = choice
     if best is None:
         lowest = min(rows, key=lambda c: c["max_error"])
         raise NoLawWithinTolerance(
