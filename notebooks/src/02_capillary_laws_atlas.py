@@ -47,7 +47,7 @@ GAMMA = 0.0728
 R = 50e-6  # radius of the curves' equal spheres [m]
 U_CURVE = 10.0  # s R / gamma of the constant-suction curves
 N_CURVE = 10 if FAST else 40  # points per curve
-N_SAMPLE = 40 if FAST else 600  # bridges in the speed-accuracy sample
+N_SAMPLE = 40 if FAST else 2000  # bridges in the speed-accuracy sample
 THETAS = (0.0, np.radians(40)) if not FAST else (0.0, 0.0)
 RATIO = (1.0, 5.0)
 FIG = (
@@ -94,8 +94,10 @@ for name, c in curves_s.items():
 #
 # The volume of the exact bridge at contact above (V* = V/R³ printed below) held fixed as the
 # gap opens. The exact constant-volume bridge at each gap is found by bisection in the
-# suction on the exact solver; past the point where its meniscus would turn convex (s < 0,
-# not modelled by the suction solver) the exact curve stops.
+# suction on the exact solver. It ends where that bridge leaves the branch the suction
+# solver returns (the least grand potential one at constant suction; at constant volume the
+# other branch is the physical one further out) or would need s < 0: a limit of this
+# reference, not of the laws.
 
 # %%
 V = float(exact0["volume"])
@@ -112,7 +114,11 @@ def exact_at_volume(gap, v, n_iter=45):
         ok |= wet
         lo, hi = np.where(wet, mid, lo), np.where(wet, hi, mid)
     e = cap.evaluate("young_laplace", R, R, gap, suction=np.exp(lo))
-    return np.where(ok & e["exists"], e["force"], np.nan)
+    # at larger gaps the constant-volume bridge lies on the branch the suction solver does
+    # not return (it returns the least grand potential one): there the volume found misses
+    # the target, and the point is left out
+    match = np.abs(e["volume"] / v - 1) < 1e-3
+    return np.where(ok & e["exists"] & match, e["force"], np.nan)
 
 
 d_lian = (V ** (1 / 3)) * 1.0  # Lian's rupture distance at theta = 0
@@ -120,10 +126,17 @@ gaps_v = np.linspace(0, 1.0, N_CURVE) * d_lian
 f_exact_v = exact_at_volume(gaps_v, V)
 curves_v = {law: cap.evaluate(law, R, R, gaps_v, volume=V) for law in VOLUME_LAWS}
 print(f"V* = {V / R**3:.3e}; Lian's rupture distance {d_lian / R:.3f} R")
+d_end = gaps_v[np.isfinite(f_exact_v)].max()
+print(f"exact constant-volume reference up to D = {d_end / R:.3f} R")
 for law, c in curves_v.items():
     ok = np.isfinite(f_exact_v) & c["exists"]
     err = np.abs(c["force"][ok] / f_exact_v[ok] - 1)
-    print(f"  {law:15s} max force error where the exact curve exists {err.max():.2e}")
+    half = ok & (gaps_v <= 0.5 * d_end)
+    err_half = np.abs(c["force"][half] / f_exact_v[half] - 1)
+    print(
+        f"  {law:15s} max force error {err.max():.2e} (D <= {d_end / R:.3f} R), "
+        f"{err_half.max():.2e} (first half)"
+    )
 
 # %% [markdown]
 # ## 3. Speed against accuracy
@@ -131,11 +144,11 @@ for law, c in curves_v.items():
 # The sample is the benchmark's: radius ratio 1–5, s (R1+R2)/(2γ) spread log-uniformly over
 # 1–1000 (suction laws), θ = 0 and 40° (fast mode: 0), gap uniform in 0–0.99 of the exact
 # rupture distance; volume laws over V/R³ = 1e-4–1e-2 with gaps up to 0.9 of Lian's rupture
-# distance, at the exact bridge of that volume. 600 bridges (full mode) put the median and
-# p95 errors to a few per cent of their values; the maximum is a sample statistic (it grows
-# slowly with the sample). Cost: `evaluate` timed now (best of 3, includes ~60 ns of Python
-# and allocation per bridge) and the recorded C++ `eval()` figure (benchmarks/
-# CAPILLARY_RESULTS.md), one thread.
+# distance, at the exact bridge of that volume. 2000 draws (full mode, the benchmark's
+# sample size) put the median and p95 errors to a few per cent of their values; the maximum
+# is a sample statistic (it grows slowly with the sample). Cost: `evaluate` timed now (best
+# of 3, includes ~60 ns of Python and allocation per bridge) and the recorded C++ `eval()`
+# figure (benchmarks/CAPILLARY_RESULTS.md), one thread.
 
 # %%
 common = dict(radius=R, radius_ratio=RATIO, contact_angle=THETAS, n_samples=N_SAMPLE, seed=2)
