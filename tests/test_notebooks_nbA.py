@@ -25,13 +25,21 @@ NAMES = [
 ]
 
 
+@pytest.fixture(scope="module")
+def table_cache(tmp_path_factory):
+    """One on-disk cache of the Young-Laplace tables for all the notebooks' kernels, so each
+    table is built once per test session rather than once per notebook."""
+    return tmp_path_factory.mktemp("yl_tables")
+
+
 @pytest.mark.parametrize("name", NAMES)
-def test_notebook_fast_mode(name, monkeypatch):
+def test_notebook_fast_mode(name, monkeypatch, table_cache):
     # reference: the physical assertion in each notebook's last cell (seeds 000-004 as cited)
     path = NOTEBOOKS / f"{name}.ipynb"
     if not path.exists():
         pytest.fail(f"{path} missing: run python notebooks/src/build.py")
     monkeypatch.setenv("WETDEM_FAST", "1")
+    monkeypatch.setenv("WETDEM_CACHE_DIR", str(table_cache))
     monkeypatch.setenv("OMP_WAIT_POLICY", os.environ.get("OMP_WAIT_POLICY", "passive"))
     nb = nbformat.read(path, as_version=4)
     client = nbclient.NotebookClient(

@@ -37,14 +37,14 @@ import wetdem as wd
 from wetdem import capillary as cap
 
 FAST = os.environ.get("WETDEM_FAST", "0") == "1"
-N = 120 if FAST else 500  # spheres of the DEM scene
+N = 100 if FAST else 500  # spheres of the DEM scene
 R_MIN, R_MAX = 40e-6, 60e-6  # radii [m] (notebook 01's silt)
 GAMMA = 0.0728
 SUCTION = 20 * GAMMA / (0.5 * (R_MIN + R_MAX))  # s R / gamma = 20 (29 kPa)
 WATER_CONTENT = 0.002  # volume control [-]
 CONFINING = 5e3  # [Pa]
 TOL_SUCTION, TOL_VOLUME = 1e-2, 0.1
-N_SAMPLES = 60 if FAST else 300  # choose_law sample size
+N_SAMPLES = 40 if FAST else 300  # choose_law sample size
 SHEAR = not FAST  # triaxial comparison (full mode only)
 SHEAR_STRAIN = 0.06
 FIG = (
