@@ -310,3 +310,15 @@ def test_suction_during_compaction_gives_looser_sample():
     wet, rep_wet = wd.packing.periodic(300, PSD, MAT, stress=2e3, seed=4, water=water)
     assert rep_wet.porosity > rep_dry.porosity + 0.02
     assert wet.hydraulic_state()["n_bridges"] > 0
+
+
+def test_dense_wet_sample_servo_converges():
+    # reference: the servo targets. A dense (frictionless-compacted, Z = 6.1) wet sample is
+    # stiff (affine M = 31 MPa): with a gain past sigma / (M dt) the stress flipped +-5 %
+    # around the target every step and isotropic() never converged (servo_rates' stiffness cap)
+    scene, _ = wd.packing.periodic(300, PSD, MAT, stress=10e3, seed=1, compaction_friction=0.0)
+    scene.wet(wd.Water("young_laplace_table", suction=S20, path="wetting"))
+    r = paths.isotropic(scene, 10e3, max_steps=20_000)
+    assert r.summary["converged"]
+    t = paths.triaxial(scene, 10e3, axial_strain=0.01, progress=False)
+    assert t.summary["lateral_error_max"] < 0.01

@@ -50,6 +50,7 @@ __all__ = [
     "oedometric",
     "resume",
     "servo_rates",
+    "contact_stiffness",
 ]
 
 
@@ -130,23 +131,53 @@ def servo_rates(scene, stress: float, inertial_number: float = 1e-3) -> tuple[fl
     ``inertial_number`` I: gain :math:`300\,\dot\varepsilon_I` and max rate
     :math:`10\,\dot\varepsilon_I`, each capped by the compaction servo of
     :func:`wetdem.packing.periodic` (gain cap 2 x its gain in a cell, 5 x with walls, below
-    the measured oscillation onsets). The stress error has a linear
-    zone of 1/300 (0.33 %); outside it the boundary moves at 10 x the quasi-static rate. The
-    compaction servo itself (up to 5e-4 strain per step) is made for gases: on a dense sample
-    it overshoots (unloading 10 -> 5 kPa compacted the sample by 0.27 % through a dynamic
-    collapse)."""
+    the measured oscillation onsets) and by the sample's stiffness: the gain is at most
+    :math:`\sigma / (M \Delta t)` with :math:`M = \frac1{3V}\sum_c k_n |l|^2` the affine
+    isotropic stiffness of the current contacts [Pa], so that one step's servo correction
+    changes the affine stress by at most its error (a discrete proportional loop oscillates
+    past 2; measured: a loose dry sample, M = 18 MPa, stable at 1.6 and oscillating at 5.4 x
+    that; a dense wet one, M = 31 MPa, flipping +-5 % around its target every step at 2.8 x,
+    so that ``isotropic`` never converged).
+    The stress error has a linear zone of 1/300 (0.33 %) or wider; outside it the boundary
+    moves at 10 x the quasi-static rate. The compaction servo itself (up to 5e-4 strain per
+    step) is made for gases: on a dense sample it overshoots (unloading 10 -> 5 kPa compacted
+    the sample by 0.27 % through a dynamic collapse)."""
     from .packing import _rates
 
     stress = abs(float(stress))
     cap_gain, cap_rate = _rates(scene, stress)
-    r = float(inertial_number) / (
-        _mean_diameter(scene) * math.sqrt(scene.material.density / stress)
-    )
+    d = _mean_diameter(scene)
+    r = float(inertial_number) / (d * math.sqrt(scene.material.density / stress))
     # gain ceilings measured on 300 spheres at I = 1e-3: cell stable at 6000 1/s (= 2 x
     # cap_gain), 20 000 oscillated; walls (cap_gain 136 1/s) stable at 700 and 1000 1/s
     # (lateral error 2.8 %, 1.6 %), 1500 oscillated: walls get 5 x cap_gain
     ceiling = (2.0 if scene.periodic else 5.0) * cap_gain
+    m = contact_stiffness(scene)
+    if m > 0:
+        ceiling = min(ceiling, stress / (m * scene.timestep))
     return min(300.0 * r, ceiling), min(10.0 * r, cap_rate)
+
+
+def contact_stiffness(scene) -> float:
+    r"""Affine isotropic stiffness :math:`M = \frac1{3V}\sum_c k_n |l_c|^2` [Pa] of the current
+    contacts: the rate of change of the mean Love stress under an isotropic affine strain
+    (normal springs only; tangential springs and non-affine relaxation make the true response
+    smaller). :math:`k_n` is the normal contact stiffness (linear: :math:`2YR_1R_2/(R_1+R_2)`;
+    Hertz: the tangent :math:`2E^*\sqrt{R^*\delta}`)."""
+    it = scene._core.interactions()
+    c = np.asarray(it["in_contact"], bool)
+    if not c.any():
+        return 0.0
+    r = scene.radii
+    r1, r2 = r[it["i"][c]], r[it["j"][c]]
+    mat = scene.material
+    if mat.law == "linear":
+        kn = 2.0 * mat.young * r1 * r2 / (r1 + r2)
+    else:
+        delta = np.maximum(-np.asarray(it["gap"])[c], 0.0)
+        kn = 2.0 * mat.effective_modulus * np.sqrt(r1 * r2 / (r1 + r2) * delta)
+    l2 = np.einsum("ij,ij->i", it["branch"][c], it["branch"][c])
+    return float(np.sum(kn * l2)) / (3.0 * scene.volume)
 
 
 def _measured(scene) -> np.ndarray:
@@ -208,9 +239,9 @@ class _Path:
         self.state["records"] += 1
 
     def set_servo(self, axis: int, stress: float, gain=None, max_rate=None) -> None:
-        g, m = servo_rates(self.scene, stress, self.params.get("servo_inertial_number", 1e-3))
-        g = g if gain is None else gain
-        m = m if max_rate is None else max_rate
+        # gains fixed when the path starts (params): a resumed path uses the same ones
+        g = self.params["servo_gain"] if gain is None else gain
+        m = self.params["servo_max_rate"] if max_rate is None else max_rate
         self.scene.set_stress_target(axis, stress, gain=g, max_rate=m)
 
     def settled(self, target, used: int) -> tuple[bool, float]:
@@ -355,6 +386,12 @@ def resume(checkpoint, *, progress: bool = False, checkpoint_every: int = 10) ->
 def _start(cls, scene, params, *, axis=2, progress, checkpoint, checkpoint_every):
     if not isinstance(scene, Scene):
         raise TypeError(f"scene must be a wetdem.Scene, got {type(scene).__name__}")
+    if "servo_inertial_number" in params:  # stress-controlled stages: gains fixed here
+        ref = params.get("stress", None)
+        if ref is None:
+            ref = float(np.mean(params["targets"][0]))
+        g, m = servo_rates(scene, ref, params["servo_inertial_number"])
+        params["servo_gain"], params["servo_max_rate"] = g, m
     path = cls(scene, params)
     path.state["step0"] = int(scene.step)
     path.history = History(boundary_matrix(scene), axis=axis)
@@ -469,7 +506,13 @@ class _Triaxial(_Path):
         rates[p["axis"]] = p["rate"]
         s.set_strain_rate(rates)
         for k in self.lateral_axes():
-            s.set_stress_target(k, p["confining"], gain=p["gain"], max_rate=p["max_rate"])
+            s.set_stress_target(
+                k,
+                p["confining"],
+                gain=p["gain"],
+                max_rate=p["max_rate"],
+                integral_time=p["integral_time"],
+            )
 
     def lateral_axes(self):
         return [k for k in range(3) if k != self.params["axis"]]
@@ -531,6 +574,7 @@ def triaxial(
     max_relax_steps: int = 100_000,
     lateral_gain: float | None = None,
     lateral_max_rate: float | None = None,
+    integral_time: float | None = None,
     progress: bool = True,
     checkpoint=None,
     checkpoint_every: int = 10,
@@ -544,7 +588,12 @@ def triaxial(
     rate: on 300 spheres at I = 1e-3 the largest lateral error was 2.5 %, 1.8 %, 0.34 % for
     gains of 30, 100, 300 x, and 1000 x oscillated). One record every ``record_every`` of
     axial strain (default ``axial_strain / 100``), each with ``lateral_error`` (largest
-    relative error of the lateral stresses) and ``relaxed_steps``. With ``max_unbalanced``,
+    relative error of the lateral stresses) and ``relaxed_steps``.
+    The lateral servos are PI (:meth:`wetdem.Scene.set_stress_target`) with an integral time
+    ``integral_time`` (default the time of 0.2 % axial strain; 0: proportional only): a
+    dense wet sample kept a steady 1-1.4 % lateral error with the proportional servo alone
+    (it dilates: the lateral rate to follow is larger than the gain can hold). With
+    ``max_unbalanced``,
     the straining pauses after a record interval whose unbalanced force ratio exceeds it,
     until it is back below (``max_relax_steps`` at most per pause). Walls respond to their
     servo through the grains and allow a lower gain: on 300 spheres in a box at I = 1e-3 the
@@ -585,6 +634,9 @@ def triaxial(
         "max_relax_steps": _positive_int("max_relax_steps", max_relax_steps),
         "gain": v.positive("lateral_gain", gain),
         "max_rate": v.positive("lateral_max_rate", max_rate),
+        "integral_time": 0.002 / rate
+        if integral_time is None
+        else v.positive("integral_time", integral_time, allow_zero=True),
     }
     return _start(
         _Triaxial,

@@ -453,21 +453,35 @@ class Scene:
                 self._core.set_strain_rate(k, float(r[k]))
 
     def set_stress_target(
-        self, axis: int, stress: float, *, gain: float = 1.0, max_rate: float = 1.0
+        self,
+        axis: int,
+        stress: float,
+        *,
+        gain: float = 1.0,
+        max_rate: float = 1.0,
+        integral_time: float = 0.0,
     ) -> None:
         """Servo-control ``axis`` (0, 1, 2) to a normal stress [Pa], compression positive.
 
         Strain rate = clip(gain * (stress - measured) / |stress|, -max_rate, max_rate), with
         ``gain`` and ``max_rate`` in [1/s]. Periodic: on the Love stress; walls: on wall forces.
         The servo acts from the end of the next step (the first step keeps the axis's current
-        rate).
+        rate). ``integral_time`` T_i [s] > 0 adds integral action (PI servo): rate = gain *
+        (e + (1/T_i) * integral of e dt), which removes the steady error a proportional servo
+        keeps while the sample deforms; the integral is not advanced while the rate is
+        saturated, and is kept when the same target is set again.
         """
         if axis not in (0, 1, 2):
             raise ValueError(f"axis must be 0, 1 or 2, got {axis!r}")
         s = v.finite("stress", stress)
         scale = abs(s) if s != 0 else 1.0
         self._core.set_stress_target(
-            axis, s, v.positive("gain", gain), v.positive("max_rate", max_rate), scale
+            axis,
+            s,
+            v.positive("gain", gain),
+            v.positive("max_rate", max_rate),
+            scale,
+            v.positive("integral_time", integral_time, allow_zero=True),
         )
 
     def set_velocity_gradient(self, gradient) -> None:

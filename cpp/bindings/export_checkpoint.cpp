@@ -107,7 +107,7 @@ struct SceneCheckpoint {
     std::vector<double> ctl;
     for (const auto& a : s.control.axis) {
       ctl.insert(ctl.end(), {static_cast<double>(a.mode), a.strain_rate, a.stress, a.gain,
-                             a.max_rate, a.stress_scale});
+                             a.max_rate, a.stress_scale, a.integral_time, a.integral});
     }
     d["control"] = arr(ctl);
     const PairTable& t = s.pairs;
@@ -204,14 +204,19 @@ struct SceneCheckpoint {
     for (int q = 0; q < 6; ++q) s.walls.force[q] = wv[q];
     std::vector<double> ctl;
     get(d, "control", ctl);
+    const size_t per = ctl.size() / 3;  // 6 (before the PI servo) or 8 values per axis
+    if (ctl.size() != 18 && ctl.size() != 24) throw std::runtime_error("checkpoint: control");
     for (int q = 0; q < 3; ++q) {
       auto& a = s.control.axis[q];
-      a.mode = static_cast<AxisControl::Mode>(static_cast<int>(ctl[6 * q]));
-      a.strain_rate = ctl[6 * q + 1];
-      a.stress = ctl[6 * q + 2];
-      a.gain = ctl[6 * q + 3];
-      a.max_rate = ctl[6 * q + 4];
-      a.stress_scale = ctl[6 * q + 5];
+      const double* c = ctl.data() + per * q;
+      a.mode = static_cast<AxisControl::Mode>(static_cast<int>(c[0]));
+      a.strain_rate = c[1];
+      a.stress = c[2];
+      a.gain = c[3];
+      a.max_rate = c[4];
+      a.stress_scale = c[5];
+      a.integral_time = per == 8 ? c[6] : 0.0;
+      a.integral = per == 8 ? c[7] : 0.0;
     }
     PairTable& t = s.pairs;
     t.wet = d["t_wet"].cast<int>() != 0;

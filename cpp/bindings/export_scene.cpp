@@ -184,15 +184,24 @@ void export_scene(py::module_& m) {
                s.walls.vhi[axis] = -0.5 * rate * w;
              }
            })
-      .def("set_stress_target",
-           [](Scene& s, int axis, double stress, double gain, double max_rate, double scale) {
-             auto& a = s.control.axis.at(static_cast<size_t>(axis));
-             a.mode = wetdem::AxisControl::kStress;
-             a.stress = stress;
-             a.gain = gain;
-             a.max_rate = max_rate;
-             a.stress_scale = scale;
-           })
+      .def(
+          "set_stress_target",
+          [](Scene& s, int axis, double stress, double gain, double max_rate, double scale,
+             double integral_time) {
+            auto& a = s.control.axis.at(static_cast<size_t>(axis));
+            // the integral carries over when the same target is set again (a resumed path)
+            const bool same = a.mode == wetdem::AxisControl::kStress && a.stress == stress &&
+                              a.integral_time == integral_time;
+            if (!same) a.integral = 0.0;
+            a.mode = wetdem::AxisControl::kStress;
+            a.stress = stress;
+            a.gain = gain;
+            a.max_rate = max_rate;
+            a.stress_scale = scale;
+            a.integral_time = integral_time;
+          },
+          py::arg("axis"), py::arg("stress"), py::arg("gain"), py::arg("max_rate"),
+          py::arg("scale"), py::arg("integral_time") = 0.0)
       .def("set_velocity_gradient", [](Scene& s, const Mat3& L) { s.cell.L = L; })
       .def(
           "set_capillary",

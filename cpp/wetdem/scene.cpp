@@ -396,6 +396,7 @@ void Scene::apply_control() {
     }
   }
   for (int k = 0; k < 3; ++k) {
+    control.axis[k].integrate(measured[k], dt);
     const double rate = control.axis[k].rate(measured[k]);
     if (periodic) {
       cell.L(k, k) = -rate;

@@ -9,17 +9,31 @@ namespace wetdem {
 
 struct AxisControl {
   enum Mode { kStrainRate = 0, kStress = 1 } mode = kStrainRate;
-  double strain_rate = 0;   // imposed rate [1/s] (kStrainRate), compression positive
-  double stress = 0;        // target stress [Pa] (kStress), compression positive
-  double gain = 0;          // [1/s] rate per unit relative stress error (kStress)
-  double max_rate = 0;      // cap on |rate| [1/s] (kStress)
-  double stress_scale = 1;  // [Pa] relative error = (target - measured) / stress_scale
+  double strain_rate = 0;    // imposed rate [1/s] (kStrainRate), compression positive
+  double stress = 0;         // target stress [Pa] (kStress), compression positive
+  double gain = 0;           // [1/s] rate per unit relative stress error (kStress)
+  double max_rate = 0;       // cap on |rate| [1/s] (kStress)
+  double stress_scale = 1;   // [Pa] relative error = (target - measured) / stress_scale
+  double integral_time = 0;  // [s] integral action time T_i of a PI servo (0: proportional)
+  double integral = 0;       // (1/T_i) * integral of the relative error over time [-]
 
-  // Strain rate to apply next, from the stress measured now along this axis.
+  // Strain rate to apply next, from the stress measured now along this axis:
+  // gain * (e + integral), clipped to +-max_rate.
   double rate(double measured) const {
     if (mode == kStrainRate) return strain_rate;
-    const double r = gain * (stress - measured) / stress_scale;
+    const double r = gain * ((stress - measured) / stress_scale + integral);
     return std::clamp(r, -max_rate, max_rate);
+  }
+
+  // One step of the integral action (PI servo), before rate(): the proportional servo alone
+  // keeps a steady error while the sample deforms (the rate it must follow over its gain).
+  // Conditional integration: not while the rate is saturated in the error's direction.
+  void integrate(double measured, double dt) {
+    if (mode != kStress || integral_time <= 0) return;
+    const double e = (stress - measured) / stress_scale;
+    const double r = gain * (e + integral);
+    if ((r >= max_rate && e > 0) || (r <= -max_rate && e < 0)) return;
+    integral += e * dt / integral_time;
   }
 };
 
