@@ -1,75 +1,339 @@
-"""Dry-kernel throughput: particle-steps per second, ns per interaction, time split, 1 vs 2 threads.
+"""Kernel throughput and scaling (issue 7, wetdem part): fixed, seeded scenes.
 
-Usage: python benchmarks/bench_kernel.py [--n 4000] [--steps 2000] [--repeats 3]
+Usage::
 
-Builds a dense periodic packing (linear law, Y = 50 MPa, P = 0.5, 30 degrees, local damping 0.2,
-diameters uniform by mass in [1.6, 2.4] mm) compacted to 10 kPa, then times runs under triaxial
-strain, interleaving thread counts and reporting medians and ratios (machines here are noisy).
+    python benchmarks/bench_kernel.py [--scenes dry10k,wet10k] [--steps 1000] [--repeats 3]
+    python benchmarks/bench_kernel.py --scenes dry100k,wet100k,poly10k --steps 300
+    python benchmarks/bench_kernel.py --solution   # 10k wet triaxial to 20 %, 2 threads
+    python benchmarks/bench_kernel.py --fingerprint  # state hash after a fixed run (1, 2 threads)
+
+Scenes (linear law Y = 50 MPa, P = 0.5, 30 degrees; local damping 0.2; periodic cell compacted
+without friction to 10 kPa, friction then restored and re-equilibrated; triaxial strain on z at
+inertial number 1e-3 with the lateral stresses servoed to 10 kPa):
+
+- ``dry10k``: 10 000 spheres, diameters uniform by mass in [1, 3] mm (dmax/dmin = 3).
+- ``wet10k``: the same packing with bridges of the tabulated exact law
+  (``young_laplace_table``), drying path, suction s = 20 gamma / R_mean, i.e.
+  s (R1 + R2) / (2 gamma) = 20 for two spheres of the number-mean radius.
+- ``dry100k``, ``wet100k``: 100 000 spheres, built by tiling a compacted 12 500-sphere
+  periodic cell 2 x 2 x 2 (a tiling of a periodic cell is itself a periodic packing), then
+  re-equilibrated briefly.
+- ``poly10k``: 10 000 spheres, size span S = 0.9 (dmax/dmin = 19, uniform by mass, same number
+  mean diameter as dry10k), dry.
+
+Compacted packings are cached in ``benchmarks/.cache`` (Scene.save/load are exact) so repeated
+runs do not recompact. Timings on the shared machines here are noisy: thread counts are
+interleaved and medians and ratios are reported. Each scene's peak memory is measured in a
+fresh subprocess (VmHWM before and after building the scene and running 100 steps).
 """
 
 from __future__ import annotations
 
 import argparse
+import hashlib
+import json
+import os
 import statistics
+import subprocess
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
 import wetdem as wd
 
+CACHE = Path(__file__).resolve().parent / ".cache"
+D_MIN, D_MAX = 1e-3, 3e-3
+STRESS = 10e3
+GAMMA = 0.0728
+INERTIAL = 1e-3
+DENSITY = 2650.0
 
-def packing(n, seed=1):
-    mat = wd.Material.linear(young=50e6, stiffness_ratio=0.5, friction_angle=np.radians(30))
-    psd = wd.psd.uniform_by_mass(1.6e-3, 2.4e-3)
-    scene, _ = wd.packing.periodic(n, psd, mat, stress=10e3, seed=seed, tolerance=1e-2)
+
+def material():
+    return wd.Material.linear(young=50e6, stiffness_ratio=0.5, friction_angle=np.radians(30))
+
+
+def psd_of(kind):
+    if kind == "poly":
+        base = wd.psd.uniform_by_mass(D_MIN, D_MAX)
+        return wd.psd.from_size_span(0.9, d_mean=base.d_mean)
+    return wd.psd.uniform_by_mass(D_MIN, D_MAX)
+
+
+def mean_diameter():
+    return wd.psd.uniform_by_mass(D_MIN, D_MAX).d_mean
+
+
+def suction():
+    return 20.0 * GAMMA / (0.5 * mean_diameter())
+
+
+def water():
+    return wd.Water("young_laplace_table", suction=suction(), path="drying")
+
+
+def strain_rate():
+    return INERTIAL / (mean_diameter() * np.sqrt(DENSITY / STRESS))
+
+
+def _compact(n, kind, seed=1):
+    scene, rep = wd.packing.periodic(
+        n, psd_of(kind), material(), stress=STRESS, compaction_friction=0.0, seed=seed,
+        tolerance=1e-2,
+    )  # fmt: skip
+    return scene, rep
+
+
+def _tile(scene, reps=2):
+    """Periodic images of a periodic packing, reps^3 copies in a cell reps times as wide."""
+    h = np.array(scene._core.cell_matrix)
+    x, r = np.array(scene.positions), np.array(scene.radii)
+    vel = np.array(scene.velocities)
+    xs, rs, vs = [], [], []
+    for i in range(reps):
+        for j in range(reps):
+            for k in range(reps):
+                xs.append(x + h @ np.array([i, j, k], float))
+                rs.append(r)
+                vs.append(vel)
+    hh = reps * np.array(scene._core.cell_matrix)
+    dom = wd.PeriodicCell(hh)
+    pos = np.concatenate(xs)
+    s = dom.fractional(pos)
+    pos = (s - np.floor(s)) @ hh.T
+    out = wd.Scene(pos, np.concatenate(rs), scene.material, dom, local_damping=0.2)
+    out.set_velocities(np.concatenate(vs))
+    return out
+
+
+def scene_size(name):
+    return {"base12k5": 12_500}.get(name, 100_000 if "100k" in name else 10_000)
+
+
+def cache_path(name):
+    kind = "poly" if name.startswith("poly") else "mono"
+    return CACHE / f"{kind}_{scene_size(name)}.npz"
+
+
+def packing(name, log=print):
+    """The compacted, dry packing of a scene (cached)."""
+    CACHE.mkdir(exist_ok=True)
+    path = cache_path(name)
+    if path.exists():
+        return wd.Scene.load(path)
+    t0 = time.time()
+    n = scene_size(name)
+    if n == 100_000:
+        scene = _tile(packing("base12k5", log))
+        rate = strain_rate()
+        for k in range(3):
+            scene.set_stress_target(k, STRESS, gain=100 * rate, max_rate=10 * rate)
+        scene.run(2000)
+    else:
+        scene, _ = _compact(n, "poly" if name.startswith("poly") else "mono")
+    scene.save(path)
+    log(f"# built and cached {path.name}: n = {scene.n}, {time.time() - t0:.0f} s")
     return scene
+
+
+def prepare(name, log=print):
+    """The scene under triaxial strain, ready to time."""
+    s = packing(name, log)
+    if name.startswith("wet"):
+        s.wet(water())
+    rate = strain_rate()
+    s.set_strain_rate([0, 0, rate])
+    for k in (0, 1):
+        s.set_stress_target(k, STRESS, gain=100 * rate, max_rate=10 * rate)
+    return s
+
+
+def counts(s):
+    inter = s.interactions()
+    contacts = int(np.count_nonzero(inter["in_contact"]))
+    bridges = int(np.count_nonzero(inter.get("bridge", np.zeros(0, bool))))
+    return len(inter["i"]), contacts, bridges
+
+
+def peak_memory(name):
+    """Peak resident memory per particle [B] of building and running a scene, in a fresh
+    interpreter: VmHWM after minus VmHWM before building (the packing arrays are read first)."""
+    code = f"""
+import sys, numpy as np
+sys.path.insert(0, {str(Path(__file__).resolve().parent)!r})
+import bench_kernel as bk, wetdem as wd
+def hwm():
+    for line in open('/proc/self/status'):
+        if line.startswith('VmHWM'):
+            return int(line.split()[1]) * 1024
+name = {name!r}
+n = bk.scene_size(name)
+with np.load(bk.cache_path(name), allow_pickle=False) as z:
+    x, r = np.array(z['p_pos']).reshape(-1, 3), np.array(z['p_radius'])
+    h = np.array(z['cell_h']).reshape(3, 3)
+f = x @ np.linalg.inv(h).T
+x = (f - np.floor(f)) @ h.T
+before = hwm()
+s = wd.Scene(x, r, bk.material(), wd.PeriodicCell(h), local_damping=0.2)
+if name.startswith('wet'):
+    s.wet(bk.water())
+s.set_strain_rate([0, 0, bk.strain_rate()])
+s._core.run(100)
+print((hwm() - before) / n)
+"""
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    if out.returncode != 0:
+        return float("nan")
+    return float(out.stdout.split()[-1])
+
+
+def time_scene(name, steps, repeats, log=print):
+    s = prepare(name, log)
+    n = s.n
+    s._core.run(min(200, steps))  # warm-up (first rebuild, bridges formed)
+    s._core.timing = True
+    times = {1: [], 2: []}
+    split = []
+    for _ in range(repeats):
+        for th in (1, 2):
+            with wd.num_threads(th):
+                t0 = np.array(s._core.timers)
+                t = time.perf_counter()
+                s._core.run(steps)
+                times[th].append(time.perf_counter() - t)
+                if th == 1:
+                    split.append(np.array(s._core.timers) - t0)
+            if s._core.error:
+                raise RuntimeError(s._core.error)
+    med = {th: statistics.median(v) for th, v in times.items()}
+    pairs, contacts, bridges = counts(s)
+    sp = np.median(np.array(split), axis=0)
+    sp = sp / sp.sum()
+    r = {
+        "scene": name,
+        "n": n,
+        "steps": steps,
+        "repeats": repeats,
+        "pairs": pairs,
+        "contacts": contacts,
+        "bridges": bridges,
+        "rebuilds": int(s._core.rebuilds),
+        "t1": med[1],
+        "t2": med[2],
+        "psps1": n * steps / med[1],
+        "psps2_per_core": n * steps / med[2] / 2,
+        "speedup": med[1] / med[2],
+        "ns_pair": med[1] / steps / pairs * 1e9,
+        "ns_interaction": med[1] / steps / max(1, contacts + bridges) * 1e9,
+        "ns_particle": med[1] / steps / n * 1e9,
+        "split": sp.tolist(),
+        "all_t1": times[1],
+        "all_t2": times[2],
+    }
+    return r
+
+
+def report(r):
+    nb, fo, it = r["split"]
+    inter = "contact" if r["bridges"] == 0 else "contact or bridge"
+    return (
+        f"{r['scene']}: n = {r['n']}, {r['steps']} steps x {r['repeats']}\n"
+        f"  1 thread: {r['psps1'] / 1e6:.2f} M particle-steps/s ({r['ns_particle']:.0f} ns per "
+        f"particle-step)\n"
+        f"  2 threads: {r['psps2_per_core'] / 1e6:.2f} M particle-steps/s per core; speed-up "
+        f"1 -> 2: {r['speedup']:.2f}\n"
+        f"  per {inter}: {r['ns_interaction']:.1f} ns; per candidate pair: {r['ns_pair']:.1f} ns"
+        f" (1 thread)\n"
+        f"  pairs {r['pairs'] / r['n']:.2f}/particle, contacts {2 * r['contacts'] / r['n']:.2f}"
+        f"/particle (Z), bridges {2 * r['bridges'] / r['n']:.2f}/particle; rebuilds "
+        f"{r['rebuilds']}\n"
+        f"  split (1 thread): neighbours {nb:.1%}, forces {fo:.1%}, integration {it:.1%}"
+    )
+
+
+def fingerprint(steps=300):
+    """Hash of the state after a fixed dry and wet run: a bit-identity check between builds."""
+    out = {}
+    for name in ("dry10k", "wet10k"):
+        for th in (1, 2):
+            with wd.num_threads(th):
+                s = prepare(name, log=lambda *a: None)
+                s._core.run(steps)
+            h = hashlib.sha256()
+            for a in (s.positions, s.velocities, s.angular_velocities, s.forces, s.torques):
+                h.update(np.ascontiguousarray(a).tobytes())
+            h.update(np.ascontiguousarray(s.stress()).tobytes())
+            out[f"{name}/{th}"] = h.hexdigest()[:16]
+    return out
+
+
+def solution(steps_measured=None):
+    """10 000-sphere wet triaxial to 20 % axial strain at I = 1e-3, 2 threads, via Scene.run."""
+    s = prepare("wet10k")
+    total = int(np.ceil(0.2 / strain_rate() / s.timestep))
+    steps = total if steps_measured is None else min(total, steps_measured)
+    with wd.num_threads(2):
+        t = time.perf_counter()
+        s.run(steps)
+        el = time.perf_counter() - t
+    q = s.stress()
+    return {
+        "steps_total": total,
+        "steps_run": steps,
+        "seconds": el,
+        "seconds_extrapolated": el * total / steps,
+        "axial_strain": steps * s.timestep * strain_rate(),
+        "q": float(q[2, 2] - 0.5 * (q[0, 0] + q[1, 1])),
+        "dt": s.timestep,
+    }
 
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--n", type=int, default=4000)
-    ap.add_argument("--steps", type=int, default=2000)
+    ap.add_argument("--scenes", default="dry10k,wet10k")
+    ap.add_argument("--steps", type=int, default=1000)
     ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--memory", action="store_true", help="peak memory per particle")
+    ap.add_argument("--solution", type=int, nargs="?", const=0, default=None,
+                    help="time to solution (optionally only N steps, extrapolated)")  # fmt: skip
+    ap.add_argument("--fingerprint", action="store_true")
+    ap.add_argument("--json", help="append the figures to this JSON-lines file")
     a = ap.parse_args()
-    t0 = time.time()
-    s = packing(a.n)
-    print(
-        f"packing: n = {a.n}, porosity {s.porosity():.3f}, Z = {s.coordination_number():.2f}, "
-        f"{s.step} steps, {time.time() - t0:.1f} s"
-    )
-    rate = 1e-3 / (2e-3 * np.sqrt(2650 / 10e3))  # inertial number 1e-3
-    s.set_strain_rate([0, 0, rate])
-    for k in (0, 1):
-        s.set_stress_target(k, 10e3, gain=100 * rate, max_rate=10 * rate)
-    s._core.timing = True
-    times = {1: [], 2: []}
-    for _ in range(a.repeats):
-        for th in (1, 2):
-            with wd.num_threads(th):
-                t = time.perf_counter()
-                s.run(a.steps)
-                times[th].append(time.perf_counter() - t)
-    med = {th: statistics.median(v) for th, v in times.items()}
-    inter = s.interactions()
-    contacts = int(np.count_nonzero(inter["in_contact"]))
-    pairs = len(inter["i"])
-    nb, fo, it = s._core.timers
-    tot = nb + fo + it
-    for th in (1, 2):
-        ps = a.n * a.steps / med[th]
+    print(f"# wetdem {wd.__version__}, {os.cpu_count()} cpus, load {os.getloadavg()[0]:.2f}")
+    if a.fingerprint:
+        for k, v in fingerprint().items():
+            print(k, v)
+        return
+    results = []
+    if a.solution is not None:
+        r = solution(a.solution or None)
         print(
-            f"{th} thread(s): {ps / 1e6:.2f} M particle-steps/s total, "
-            f"{ps / th / 1e6:.2f} M per core, {med[th] / a.steps / pairs * 1e9:.1f} ns per "
-            "candidate pair-step"
+            f"time to solution: {r['steps_run']} of {r['steps_total']} steps (dt {r['dt']:.3g} s)"
+            f" in {r['seconds']:.1f} s -> {r['seconds_extrapolated']:.1f} s for 20 % "
+            f"(axial strain reached {r['axial_strain']:.3f}, q = {r['q']:.0f} Pa)"
         )
-    print(f"speed-up 1 -> 2 threads: {med[1] / med[2]:.2f}")
-    print(
-        f"pairs in the table {pairs} ({pairs / a.n:.1f}/particle), contacts {contacts}; "
-        f"rebuilds {s._core.rebuilds}"
-    )
-    print(
-        f"time split: neighbours {nb / tot:.1%}, forces {fo / tot:.1%}, integration {it / tot:.1%}"
-    )
+        results.append({"solution": r})
+    else:
+        names = a.scenes.split(",")
+        for name in names:
+            r = time_scene(name, a.steps, a.repeats)
+            if a.memory:
+                r["memory_per_particle"] = peak_memory(name)
+            print(report(r))
+            if a.memory:
+                print(f"  peak memory: {r['memory_per_particle']:.0f} B per particle")
+            results.append(r)
+        by = {r["scene"]: r for r in results}
+        for kind in ("dry", "wet"):
+            if f"{kind}10k" in by and f"{kind}100k" in by:
+                c = by[f"{kind}100k"]["ns_particle"] / by[f"{kind}10k"]["ns_particle"]
+                print(f"{kind}: cost per particle-step 100k / 10k (1 thread) = {c:.2f}")
+    if a.json:
+        with open(a.json, "a") as f:
+            for r in results:
+                f.write(json.dumps(r) + "\n")
 
 
 if __name__ == "__main__":
