@@ -279,94 +279,129 @@ void Scene::update_range() {
 // ---------------------------------------------------------------------------------------------
 // Integration
 
-double Scene::sum_and_kick(double kick) {
+// One pass over the particles per step. `finish` ends the current step: each particle sums
+// its pair slots in pair order (a-side pairs, then b-side pairs in increasing pair order), adds
+// Cundall's local damping, and takes the second half kick of `kick` dt. `start` begins the next
+// step: first half kick, drift (with the affine field of the cell), stability checks, and the
+// largest displacement since the last neighbour build. Fusing the two halves reads and writes
+// each particle once per step instead of three times (and costs one parallel region, not three).
+void Scene::particle_pass(bool finish, double kick, bool start) {
   const double alpha = local_damping;
-  const double half = kick * dt;
+  const double half_f = kick * dt;  // second half kick (finish)
+  const double half = 0.5 * dt;     // first half kick (start)
   const bool rot = rotations;
-  const bool track = track_energy && alpha > 0;
-  if (track) {
+  const bool track_f = finish && track_energy && alpha > 0;
+  if (track_f) {
     damp_force_.resize(static_cast<size_t>(3 * p.n));
     damp_torque_.resize(static_cast<size_t>(3 * p.n));
+    damp_work_.resize(static_cast<size_t>(p.n));
   }
-  auto body = [&](Index i, std::array<double, 1>& acc) {
-    Vec3 f = p.mass[i] * gravity, t = Vec3::Zero();
-    for (Index e = pairs.a_start[i]; e < pairs.a_start[i + 1]; ++e) {
-      f -= load3(pairs.force.data(), e);
-      t -= pairs.arm[2 * e] * load3(pairs.couple.data(), e);
-    }
-    for (Index q = pairs.b_start[i]; q < pairs.b_start[i + 1]; ++q) {
-      const Index e = pairs.b_list[q];
-      f += load3(pairs.force.data(), e);
-      t -= pairs.arm[2 * e + 1] * load3(pairs.couple.data(), e);
-    }
-    if (!periodic) {
-      for (Index q = wall_contacts.start[i]; q < wall_contacts.start[i + 1]; ++q)
-        f += wall_contacts.fn[q] * wall_normal(wall_contacts.wall[q]);
-    }
-    const Vec3 vi = load3(p.vel.data(), i), wi = load3(p.omega.data(), i);
-    Vec3 fd = Vec3::Zero(), td = Vec3::Zero();  // damping force and torque
-    if (alpha > 0) {
-      for (int c = 0; c < 3; ++c) {
-        if (vi[c] != 0) fd[c] = -alpha * std::abs(f[c]) * (vi[c] > 0 ? 1.0 : -1.0);
-        if (rot && wi[c] != 0) td[c] = -alpha * std::abs(t[c]) * (wi[c] > 0 ? 1.0 : -1.0);
-      }
-      f += fd;
-      t += td;
-    }
-    store3(p.force.data(), i, f);
-    store3(p.torque.data(), i, t);
-    const Vec3 vn = vi + (half * p.inv_mass[i]) * f, wn = wi + (half * p.inv_inertia[i]) * t;
-    if (half != 0.0) {
-      store3(p.vel.data(), i, vn);
-      if (rot) store3(p.omega.data(), i, wn);
-    }
-    if (track) {
-      // The damping force acts in this half kick and the next: its work in each is
-      // (dt/2) F_d . (mean velocity over that kick); this one is booked now, the next one
-      // in kick_drift, so the books close to round-off.
-      acc[0] -= half * (fd.dot(0.5 * (vi + vn)) + (rot ? td.dot(0.5 * (wi + wn)) : 0.0));
-      store3(damp_force_.data(), i, fd);
-      store3(damp_torque_.data(), i, td);
-    }
-  };
-  return block_sum<1>(p.n, body)[0];
-}
-
-void Scene::kick_drift() {
-  const double half = 0.5 * dt;
+  // (after the resize: a finishing half that starts tracking feeds the next start, as before)
+  const bool track_s = start && track_energy && local_damping > 0 && !damp_force_.empty();
+  if (track_s) kick_work_.resize(static_cast<size_t>(2 * p.n));
   const Mat3 L = cell.L;
   const bool affine = periodic && !L.isZero(0.0);
-  const bool rot = rotations;
+  // the cell after this step's drift, and the deformation since the last build
+  Mat3 hn = cell.h;
+  if (start && periodic) hn += dt * L * cell.h;
+  Mat3 F = Mat3::Identity();
+  if (periodic) F = hn * h_at_build_.inverse();
+  const bool deformed = periodic && !(F - Mat3::Identity()).isZero(0.0);
+  const bool have_ref = start && pos_at_build_.size() == p.pos.size();
   int bad = 0;
-  const bool track = track_energy && local_damping > 0 && !damp_force_.empty();
-  double work = 0;
-#pragma omp parallel for schedule(static) reduction(max : bad) \
-    reduction(+ : work) if (p.n > kReduceBlock)
+  double disp2 = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : bad, disp2) if (p.n > kReduceBlock)
   for (Index i = 0; i < p.n; ++i) {
-    const Vec3 v0 = load3(p.vel.data(), i);
-    const Vec3 v = v0 + (half * p.inv_mass[i]) * load3(p.force.data(), i);
-    store3(p.vel.data(), i, v);
-    if (rot) {
-      const Vec3 w0 = load3(p.omega.data(), i);
-      const Vec3 w = w0 + (half * p.inv_inertia[i]) * load3(p.torque.data(), i);
-      store3(p.omega.data(), i, w);
-      if (track) work += half * load3(damp_torque_.data(), i).dot(0.5 * (w0 + w));
+    if (finish) {
+      Vec3 f = p.mass[i] * gravity, t = Vec3::Zero();
+      for (Index e = pairs.a_start[i]; e < pairs.a_start[i + 1]; ++e) {
+        f -= load3(pairs.force.data(), e);
+        t -= pairs.arm[2 * e] * load3(pairs.couple.data(), e);
+      }
+      for (Index q = pairs.b_start[i]; q < pairs.b_start[i + 1]; ++q) {
+        const Index e = pairs.b_list[q];
+        f += load3(pairs.force.data(), e);
+        t -= pairs.arm[2 * e + 1] * load3(pairs.couple.data(), e);
+      }
+      if (!periodic) {
+        for (Index q = wall_contacts.start[i]; q < wall_contacts.start[i + 1]; ++q)
+          f += wall_contacts.fn[q] * wall_normal(wall_contacts.wall[q]);
+      }
+      const Vec3 vi = load3(p.vel.data(), i), wi = load3(p.omega.data(), i);
+      Vec3 fd = Vec3::Zero(), td = Vec3::Zero();  // damping force and torque
+      if (alpha > 0) {
+        for (int c = 0; c < 3; ++c) {
+          if (vi[c] != 0) fd[c] = -alpha * std::abs(f[c]) * (vi[c] > 0 ? 1.0 : -1.0);
+          if (rot && wi[c] != 0) td[c] = -alpha * std::abs(t[c]) * (wi[c] > 0 ? 1.0 : -1.0);
+        }
+        f += fd;
+        t += td;
+      }
+      store3(p.force.data(), i, f);
+      store3(p.torque.data(), i, t);
+      const Vec3 vn = vi + (half_f * p.inv_mass[i]) * f, wn = wi + (half_f * p.inv_inertia[i]) * t;
+      if (half_f != 0.0) {
+        store3(p.vel.data(), i, vn);
+        if (rot) store3(p.omega.data(), i, wn);
+      }
+      if (track_f) {
+        // The damping force acts in this half kick and the next: its work in each is
+        // (dt/2) F_d . (mean velocity over that kick); this one is booked now, the next one
+        // in the start of the next step, so the books close to round-off.
+        damp_work_[i] = half_f * (fd.dot(0.5 * (vi + vn)) + (rot ? td.dot(0.5 * (wi + wn)) : 0.0));
+        store3(damp_force_.data(), i, fd);
+        store3(damp_torque_.data(), i, td);
+      }
     }
-    if (track) work += half * load3(damp_force_.data(), i).dot(0.5 * (v0 + v));
-    Vec3 x = load3(p.pos.data(), i);
-    const Vec3 dx = dt * (affine ? Vec3(v + L * x) : v);
-    x += dx;
-    store3(p.pos.data(), i, x);
-    if (!x.allFinite() || !v.allFinite()) {
-      bad = std::max(bad, 2);
-    } else if ((dt * v).squaredNorm() > 0.25 * p.radius[i] * p.radius[i]) {
-      bad = std::max(bad, 1);
+    if (start) {
+      const Vec3 v0 = load3(p.vel.data(), i);
+      const Vec3 v = v0 + (half * p.inv_mass[i]) * load3(p.force.data(), i);
+      store3(p.vel.data(), i, v);
+      if (rot) {
+        const Vec3 w0 = load3(p.omega.data(), i);
+        const Vec3 w = w0 + (half * p.inv_inertia[i]) * load3(p.torque.data(), i);
+        store3(p.omega.data(), i, w);
+        if (track_s) kick_work_[2 * i] = half * load3(damp_torque_.data(), i).dot(0.5 * (w0 + w));
+      }
+      if (track_s) kick_work_[2 * i + 1] = half * load3(damp_force_.data(), i).dot(0.5 * (v0 + v));
+      Vec3 x = load3(p.pos.data(), i);
+      const Vec3 dx = dt * (affine ? Vec3(v + L * x) : v);
+      x += dx;
+      store3(p.pos.data(), i, x);
+      if (!x.allFinite() || !v.allFinite()) {
+        bad = std::max(bad, 2);
+      } else if ((dt * v).squaredNorm() > 0.25 * p.radius[i] * p.radius[i]) {
+        bad = std::max(bad, 1);
+      }
+      if (have_ref) {
+        Vec3 ref = load3(pos_at_build_.data(), i);
+        if (deformed) ref = F * ref;
+        disp2 = std::max(disp2, (x - ref).squaredNorm());
+      }
     }
   }
-  // diagnostics only: this sum's order may vary with threads, it never feeds the dynamics
-  energy.local_damping -= work;
+  if (track_f) {  // damping dissipation, summed in fixed blocks (thread-count independent)
+    double dd = 0.0;
+    for (Index b = 0; b < n_blocks(p.n); ++b) {
+      double acc = 0.0;
+      const Index e = std::min(p.n, (b + 1) * kReduceBlock);
+      for (Index i = b * kReduceBlock; i < e; ++i) acc -= damp_work_[i];
+      dd += acc;
+    }
+    energy.local_damping += dd;
+  }
+  if (!start) return;
+  if (track_s) {  // diagnostics only, in particle order
+    double work = 0;
+    for (Index i = 0; i < p.n; ++i) {
+      if (rot) work += kick_work_[2 * i];
+      work += kick_work_[2 * i + 1];
+    }
+    energy.local_damping -= work;
+  }
+  max_disp2_ = have_ref ? disp2 : std::numeric_limits<double>::infinity();
   if (periodic) {
-    cell.h += dt * L * cell.h;
+    cell.h = hn;
   } else {
     walls.lo += dt * walls.vlo;
     walls.hi += dt * walls.vhi;
@@ -414,12 +449,7 @@ bool Scene::needs_rebuild() const {
   const double skin = nparams.skin;
   Mat3 F = Mat3::Identity();
   if (periodic) F = cell.h * h_at_build_.inverse();
-  const bool affine = periodic && !(F - Mat3::Identity()).isZero(0.0);
-  const double dmax = std::sqrt(block_max(p.n, [&](Index i) {
-    Vec3 ref = load3(pos_at_build_.data(), i);
-    if (affine) ref = F * ref;
-    return (load3(p.pos.data(), i) - ref).squaredNorm();
-  }));
+  const double dmax = std::sqrt(max_disp2_);  // measured during the drift
   const double strain = periodic ? (F - Mat3::Identity()).norm() * max_cut_ : 0.0;
   if (2.0 * dmax + strain >= skin) return true;
   if (!periodic) {
@@ -476,13 +506,16 @@ Index Scene::run(Index n) {
   if (!forces_valid_) {
     rebuild();
     compute_forces();
-    sum_and_kick(0.0);
+    particle_pass(true, 0.0, false);
     apply_control();
     forces_valid_ = true;
   }
+  if (n <= 0) return 0;
+  auto t0 = Clock::now();
+  particle_pass(false, 0.0, true);  // first half kick and drift of the first step
+  if (timing) timers.integration += seconds_since(t0);
   for (Index s = 0; s < n; ++s) {
-    auto t0 = Clock::now();
-    kick_drift();
+    t0 = Clock::now();
     if (!error.empty()) {
       error_step = step_count;
       return s;
@@ -506,20 +539,19 @@ Index Scene::run(Index n) {
     if (timing) timers.neighbours += seconds_since(t0), t0 = Clock::now();
     compute_forces();
     if (timing) timers.forces += seconds_since(t0), t0 = Clock::now();
-    const double dd = sum_and_kick(0.5);
-    if (track_energy) {
-      energy.local_damping += dd;
-      if (!periodic) {
-        double pw = 0;
-        for (int k = 0; k < 3; ++k)
-          pw += walls.force[2 * k] * walls.vlo[k] - walls.force[2 * k + 1] * walls.vhi[k];
-        energy.boundary_work += pw * dt;
-      }
+    if (track_energy && !periodic) {
+      double pw = 0;
+      for (int k = 0; k < 3; ++k)
+        pw += walls.force[2 * k] * walls.vlo[k] - walls.force[2 * k + 1] * walls.vhi[k];
+      energy.boundary_work += pw * dt;
     }
+    // the servo reads this step's stress; the second half kick does not depend on it
     apply_control();
-    if (timing) timers.integration += seconds_since(t0);
     ++step_count;
     time += dt;
+    // second half kick of this step, fused with the first half kick and drift of the next
+    particle_pass(true, 0.5, s + 1 < n);
+    if (timing) timers.integration += seconds_since(t0);
   }
   return n;
 }

@@ -4,6 +4,7 @@
 #pragma once
 #include <array>
 #include <string>
+#include <vector>
 
 #include "cell.hpp"
 #include "contact/hertz_mindlin.hpp"
@@ -103,6 +104,8 @@ class Scene {
   Vec3 lo_at_build_ = Vec3::Zero(), hi_at_build_ = Vec3::Zero();
   double max_cut_ = 0;
   std::vector<double> damp_force_, damp_torque_;  // (N,3), kept only when tracking energy
+  std::vector<double> damp_work_, kick_work_;     // per-particle damping work terms (idem)
+  double max_disp2_ = 0;  // largest squared displacement since the last build (last drift)
   Mat3 stress_now_ = Mat3::Zero();  // Love stress of the last force evaluation (when needed)
 
   bool needs_rebuild() const;
@@ -114,8 +117,9 @@ class Scene {
   void wall_forces(const Law& law, double& dissipation);
   template <class Law>
   double gershgorin(const Law& law) const;
-  double sum_and_kick(double kick);  // kick: fraction of dt; returns damping dissipation
-  void kick_drift();
+  // finish: sum pair slots, damp, second half kick (kick: fraction of dt); start: first half
+  // kick and drift of the next step (updates max_disp2_, the cell or walls, error)
+  void particle_pass(bool finish, double kick, bool start);
   void apply_control();
 };
 
