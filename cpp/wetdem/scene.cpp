@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <type_traits>
@@ -12,6 +13,8 @@ namespace wetdem {
 namespace {
 
 constexpr double kWallRadius = 1e100;  // a wall is a sphere of (practically) infinite radius
+// |d|^2 > kApart (ra + rb)^2 guarantees gap = |d| - ra - rb > 0 after rounding
+constexpr double kApart = 1.0 + 1e-10;
 
 using Clock = std::chrono::steady_clock;
 inline double seconds_since(Clock::time_point t0) {
@@ -44,6 +47,25 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
   const bool per = periodic, rot = rotations;
   const double step = dt;
   Mat3 sigma = Mat3::Zero();
+  // Drying path: a pair apart and without a bridge needs the law only within its rupture
+  // distance, a function of the two radii alone at this law and suction. It is memoised per
+  // pair slot, keyed by the two radii (a rebuild reorders the slots; a stale entry is simply
+  // recomputed), and the whole memo by the law's parameters and the suction.
+  const bool memo = kWet && by_suction && drying;
+  if constexpr (kWet) {
+    if (memo) {
+      std::vector<unsigned char> key(sizeof(Cap) + sizeof(double) + 1);
+      std::memcpy(key.data(), &cap, sizeof(Cap));
+      std::memcpy(key.data() + sizeof(Cap), &suction, sizeof(double));
+      key.back() = static_cast<unsigned char>(wet.model);
+      if (key != rupture_key_) {
+        rupture_key_ = key;
+        rupture_.assign(static_cast<size_t>(3 * np), std::numeric_limits<double>::quiet_NaN());
+      } else if (rupture_.size() != static_cast<size_t>(3 * np)) {
+        rupture_.resize(static_cast<size_t>(3 * np), std::numeric_limits<double>::quiet_NaN());
+      }
+    }
+  }
 
   auto body = [&](Index k, std::array<double, 12>& acc) {
     const Index a = pairs.a[k], b = pairs.b[k];
@@ -52,7 +74,27 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
       d += h * Vec3(pairs.shift[3 * k], pairs.shift[3 * k + 1], pairs.shift[3 * k + 2]);
     }
     const double ra = p.radius[a], rb = p.radius[b];
-    const double dist = d.norm();
+    const double dist2 = d.squaredNorm(), rsum = ra + rb;
+    // Cheap reject before the square root and the history: a pair neither touching nor
+    // bridged that stays apart has all its outputs at zero already (zeroed when it left
+    // contact or lost its bridge, or never set), and nothing in it changes this step. The
+    // margins keep the test conservative against the rounding of gap = |d| - ra - rb.
+    if (!(pairs.flags[k] & (kInContact | kBridge)) && dist2 > kApart * rsum * rsum) {
+      if constexpr (!kWet) {
+        return;
+      } else {
+        if (!memo) return;  // wetting path or volume control: bridges form only at contact
+        double* rc = &rupture_[static_cast<size_t>(3 * k)];
+        if (rc[0] != ra || rc[1] != rb) {
+          rc[0] = ra;
+          rc[1] = rb;
+          rc[2] = cap.rupture_distance(ra, rb, suction);
+        }
+        const double reach = rsum + (1.0 + 1e-6) * rc[2];
+        if (dist2 > kApart * reach * reach) return;  // NaN or inf reach: evaluate
+      }
+    }
+    const double dist = std::sqrt(dist2);  // = d.norm()
     const double gap = dist - ra - rb;
     const Vec3 n = d / dist;
     // Capillary part: the bridge force along -n (attraction), evaluated for pairs that hold a

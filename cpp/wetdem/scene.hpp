@@ -106,6 +106,9 @@ class Scene {
   std::vector<double> damp_force_, damp_torque_;  // (N,3), kept only when tracking energy
   std::vector<double> damp_work_, kick_work_;     // per-particle damping work terms (idem)
   double max_disp2_ = 0;  // largest squared displacement since the last build (last drift)
+  // drying path: per pair slot (r_a, r_b, rupture distance), and the law + suction it is for
+  std::vector<double> rupture_;
+  std::vector<unsigned char> rupture_key_;
   Mat3 stress_now_ = Mat3::Zero();  // Love stress of the last force evaluation (when needed)
 
   bool needs_rebuild() const;
