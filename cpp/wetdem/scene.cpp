@@ -104,7 +104,11 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
       const bool had = pairs.flags[k] & kBridge;
       if (by_suction) {
         if (had || drying || gap < 0.0) {
-          const capillary::Bridge br = cap.eval(ra, rb, gap, suction);
+          capillary::Bridge br;
+          if constexpr (std::is_same_v<Cap, capillary::YoungLaplaceTable>)
+            br = cap.eval_dem(ra, rb, gap, suction);
+          else
+            br = cap.eval(ra, rb, gap, suction);
           if (br.exists) {
             pairs.flags[k] |= kBridge;
             fcap = br.force;

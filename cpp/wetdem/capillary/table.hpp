@@ -89,7 +89,8 @@ class YLTableData {
   void lookup(double lu, double lr, double eta, double out[kQ]) const;
 
   // Both in one pass sharing the (u, r) stencil: drup = D_rup / L; returns false (out untouched)
-  // when the dimensionless gap g exceeds it.
+  // when the dimensionless gap g exceeds it. M: only the first M quantities are filled in.
+  template <int M = kQ>
   bool interpolate(double lu, double lr, double g, double& drup, double out[kQ]) const;
 
   // 4-point Lagrange stencil on a uniform grid of n nodes; x in index units.
@@ -107,6 +108,9 @@ class YLTableData {
 
  private:
   // Tricubic blend of the table nodes from stencil origins and weights, then exp to values.
+  // Only the first M quantities are blended (the DEM needs force, volume and the two filling
+  // angles: M = 4); each one's arithmetic is the same whatever M.
+  template <int M = kQ>
   void blend(int i0, int j0, int k0, const double wu[4], const double wr[4], const double we[4],
              double out[kQ]) const;
   double theta_, u_min_, u_max_, r_max_, lu0_, hu_, hr_, he_;
@@ -125,6 +129,9 @@ struct YoungLaplaceTable {
   const YLTableData* table = nullptr;  // not owned; theta = table->theta()
 
   Bridge eval(double r1, double r2, double gap, double suction) const;
+  // What the DEM loop stores (exists, force, volume, filling angles, rupture): the same bits as
+  // eval() for these fields, without the neck, areas and fabric terms (half the blend, no sin).
+  Bridge eval_dem(double r1, double r2, double gap, double suction) const;
   double rupture_distance(double r1, double r2, double suction) const;
 };
 
@@ -143,8 +150,10 @@ inline double YLTableData::rupture(double lu, double lr) const {
   return e;
 }
 
+template <int M>
 inline void YLTableData::blend(int i0, int j0, int k0, const double wu[4], const double wr[4],
                                const double we[4], double out[kQ]) const {
+  static_assert(M >= 1 && M <= kQ, "blend: 1 <= M <= kQ");
   // For fixed (i, j) the 4 eta nodes x 8 quantities are 32 contiguous floats: accumulate the
   // (u, r)-weighted blocks first (vectorises), then contract over eta.
   float acc[4 * kQ] = {};
@@ -153,13 +162,18 @@ inline void YLTableData::blend(int i0, int j0, int k0, const double wu[4], const
       const float wij = static_cast<float>(wu[i] * wr[j]);
       const float* base =
           &fvalues_[((static_cast<size_t>(i0 + i) * nr_ + (j0 + j)) * ne_ + k0) * kQ];
-      for (int m = 0; m < 4 * kQ; ++m) acc[m] += wij * base[m];
+      if constexpr (M == kQ) {
+        for (int m = 0; m < 4 * kQ; ++m) acc[m] += wij * base[m];
+      } else {
+        for (int e = 0; e < 4; ++e)
+          for (int m = 0; m < M; ++m) acc[e * kQ + m] += wij * base[e * kQ + m];
+      }
     }
   double res[kQ];
-  for (int q = 0; q < kQ; ++q)
+  for (int q = 0; q < M; ++q)
     res[q] =
         we[0] * acc[q] + we[1] * acc[kQ + q] + we[2] * acc[2 * kQ + q] + we[3] * acc[3 * kQ + q];
-  exp_fast<kQ>(res, out);
+  exp_fast<M>(res, out);
 }
 
 inline void YLTableData::lookup(double lu, double lr, double eta, double out[kQ]) const {
@@ -171,6 +185,7 @@ inline void YLTableData::lookup(double lu, double lr, double eta, double out[kQ]
   blend(i0, j0, k0, wu, wr, we, out);
 }
 
+template <int M>
 inline bool YLTableData::interpolate(double lu, double lr, double g, double& drup,
                                      double out[kQ]) const {
   int i0, j0, k0;
@@ -186,7 +201,7 @@ inline bool YLTableData::interpolate(double lu, double lr, double g, double& dru
   if (!(g <= drup)) return false;
   const double eta = std::sqrt(std::fmax(0.0, 1.0 - g / drup));
   stencil(eta / he_, ne_, k0, we);
-  blend(i0, j0, k0, wu, wr, we, out);
+  blend<M>(i0, j0, k0, wu, wr, we, out);
   return true;
 }
 
@@ -215,6 +230,27 @@ inline Bridge YoungLaplaceTable::eval(double r1, double r2, double gap, double s
   br.nn33 = v[7] * L * L;
   br.wetted1 = cap_area(r1, br.filling1);
   br.wetted2 = cap_area(r2, br.filling2);
+  return br;
+}
+
+inline Bridge YoungLaplaceTable::eval_dem(double r1, double r2, double gap, double suction) const {
+  const double L = 0.5 * (r1 + r2);
+  const bool swapped = r1 > r2;
+  const double rs = swapped ? r2 : r1, rl = swapped ? r1 : r2;
+  const double u = suction * L / gamma, r = rl / rs;
+  if (!table->in_domain(u, r))
+    return YoungLaplace{gamma, table->theta()}.eval(r1, r2, gap, suction);
+  const double lu = std::log(u), lr = std::log(r);
+  Bridge br;
+  double drup, v[YLTableData::kQ];
+  const bool ok = table->interpolate<4>(lu, lr, std::fmax(gap, 0.0) / L, drup, v);
+  br.rupture = drup * L;
+  if (!ok) return br;
+  br.exists = true;
+  br.force = 2.0 * kPi * gamma * L * v[0];
+  br.volume = v[1] * L * L * L;
+  br.filling1 = swapped ? v[3] : v[2];
+  br.filling2 = swapped ? v[2] : v[3];
   return br;
 }
 
