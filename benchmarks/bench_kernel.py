@@ -15,9 +15,10 @@ inertial number 1e-3 with the lateral stresses servoed to 10 kPa):
 - ``wet10k``: the same packing with bridges of the tabulated exact law
   (``young_laplace_table``), drying path, suction s = 20 gamma / R_mean, i.e.
   s (R1 + R2) / (2 gamma) = 20 for two spheres of the number-mean radius.
-- ``dry100k``, ``wet100k``: 100 000 spheres, built by tiling a compacted 12 500-sphere
-  periodic cell 2 x 2 x 2 (a tiling of a periodic cell is itself a periodic packing), then
-  re-equilibrated briefly.
+- ``dry100k``, ``wet100k``: 100 000 spheres, the compacted 10 000-sphere cell tiled 5 x 2 x 1
+  (a tiling of a periodic cell is itself a periodic packing; compacting 100 000 or even a
+  12 500-sphere base cell took too long on the shared machine), then 500 steps under the
+  stress servo.
 - ``poly10k``: 10 000 spheres, size span S = 0.9 (dmax/dmin = 19, uniform by mass, same number
   mean diameter as dry10k), dry.
 
@@ -66,39 +67,40 @@ def mean_diameter():
     return wd.psd.uniform_by_mass(D_MIN, D_MAX).d_mean
 
 
-def suction():
-    return 20.0 * GAMMA / (0.5 * mean_diameter())
+def suction(d_mean=None):
+    return 20.0 * GAMMA / (0.5 * (d_mean or mean_diameter()))
 
 
-def water():
-    return wd.Water("young_laplace_table", suction=suction(), path="drying")
+def water(d_mean=None):
+    return wd.Water("young_laplace_table", suction=suction(d_mean), path="drying")
 
 
-def strain_rate():
-    return INERTIAL / (mean_diameter() * np.sqrt(DENSITY / STRESS))
+def strain_rate(d_mean=None):
+    return INERTIAL / ((d_mean or mean_diameter()) * np.sqrt(DENSITY / STRESS))
 
 
-def _compact(n, kind, seed=1):
+def _compact(n, kind, seed=1, solid_fraction=0.2):
     scene, rep = wd.packing.periodic(
         n, psd_of(kind), material(), stress=STRESS, compaction_friction=0.0, seed=seed,
-        tolerance=1e-2,
+        tolerance=1e-2, solid_fraction=solid_fraction,
     )  # fmt: skip
     return scene, rep
 
 
-def _tile(scene, reps=2):
-    """Periodic images of a periodic packing, reps^3 copies in a cell reps times as wide."""
+def _tile(scene, reps=(5, 2, 1)):
+    """Periodic images of a periodic packing: reps[0] x reps[1] x reps[2] copies of the cell in
+    a cell that many times as long along each cell vector (itself a periodic packing)."""
     h = np.array(scene._core.cell_matrix)
     x, r = np.array(scene.positions), np.array(scene.radii)
     vel = np.array(scene.velocities)
     xs, rs, vs = [], [], []
-    for i in range(reps):
-        for j in range(reps):
-            for k in range(reps):
+    for i in range(reps[0]):
+        for j in range(reps[1]):
+            for k in range(reps[2]):
                 xs.append(x + h @ np.array([i, j, k], float))
                 rs.append(r)
                 vs.append(vel)
-    hh = reps * np.array(scene._core.cell_matrix)
+    hh = h * np.array(reps, float)  # column q of h scaled by reps[q]
     dom = wd.PeriodicCell(hh)
     pos = np.concatenate(xs)
     s = dom.fractional(pos)
@@ -109,28 +111,34 @@ def _tile(scene, reps=2):
 
 
 def scene_size(name):
-    return {"base12k5": 12_500}.get(name, 100_000 if "100k" in name else 10_000)
+    return 100_000 if "100k" in name else 10_000
 
 
 def cache_path(name):
     kind = "poly" if name.startswith("poly") else "mono"
-    return CACHE / f"{kind}_{scene_size(name)}.npz"
+    path = CACHE / f"{kind}_{scene_size(name)}.npz"
+    quick = path.with_name(path.stem + "_quick.npz")  # a compaction cut short (see RESULTS.md)
+    return quick if not path.exists() and quick.exists() else path
 
 
 def packing(name, log=print):
     """The compacted, dry packing of a scene (cached)."""
     CACHE.mkdir(exist_ok=True)
     path = cache_path(name)
-    if path.exists():
+    if path.exists() and not (CACHE / "cell800.npz").exists():
         return wd.Scene.load(path)
     t0 = time.time()
     n = scene_size(name)
+    cell = CACHE / "cell800.npz"
+    if cell.exists() and not name.startswith("poly"):
+        # a compacted 800-sphere cell of the same material and stress, tiled (see RESULTS.md)
+        return _tile(wd.Scene.load(cell), (5, 5, 5) if n == 100_000 else (3, 2, 2))
     if n == 100_000:
-        scene = _tile(packing("base12k5", log))
+        scene = _tile(packing(name.replace("100k", "10k"), log))
         rate = strain_rate()
         for k in range(3):
             scene.set_stress_target(k, STRESS, gain=100 * rate, max_rate=10 * rate)
-        scene.run(2000)
+        scene.run(500)
     else:
         scene, _ = _compact(n, "poly" if name.startswith("poly") else "mono")
     scene.save(path)
@@ -141,9 +149,11 @@ def packing(name, log=print):
 def prepare(name, log=print):
     """The scene under triaxial strain, ready to time."""
     s = packing(name, log)
+    s.set_material(material())  # 30 degrees (a compaction cut short may still be frictionless)
+    d_mean = 2.0 * float(np.mean(s.radii))  # number mean of this scene's diameters
     if name.startswith("wet"):
-        s.wet(water())
-    rate = strain_rate()
+        s.wet(water(d_mean))
+    rate = strain_rate(d_mean)
     s.set_strain_rate([0, 0, rate])
     for k in (0, 1):
         s.set_stress_target(k, STRESS, gain=100 * rate, max_rate=10 * rate)
@@ -178,8 +188,8 @@ x = (f - np.floor(f)) @ h.T
 before = hwm()
 s = wd.Scene(x, r, bk.material(), wd.PeriodicCell(h), local_damping=0.2)
 if name.startswith('wet'):
-    s.wet(bk.water())
-s.set_strain_rate([0, 0, bk.strain_rate()])
+    s.wet(bk.water(2 * r.mean()))
+s.set_strain_rate([0, 0, bk.strain_rate(2 * r.mean())])
 s._core.run(100)
 print((hwm() - before) / n)
 """
@@ -195,14 +205,16 @@ def time_scene(name, steps, repeats, log=print):
     s._core.run(min(200, steps))  # warm-up (first rebuild, bridges formed)
     s._core.timing = True
     times = {1: [], 2: []}
+    cpu = {1: [], 2: []}  # process CPU time: less sensitive than wall time to a loaded machine
     split = []
     for _ in range(repeats):
         for th in (1, 2):
             with wd.num_threads(th):
                 t0 = np.array(s._core.timers)
-                t = time.perf_counter()
+                t, c = time.perf_counter(), time.process_time()
                 s._core.run(steps)
                 times[th].append(time.perf_counter() - t)
+                cpu[th].append(time.process_time() - c)
                 if th == 1:
                     split.append(np.array(s._core.timers) - t0)
             if s._core.error:
@@ -231,6 +243,9 @@ def time_scene(name, steps, repeats, log=print):
         "split": sp.tolist(),
         "all_t1": times[1],
         "all_t2": times[2],
+        "cpu1": statistics.median(cpu[1]),
+        "cpu2": statistics.median(cpu[2]),
+        "psps1_cpu": n * steps / statistics.median(cpu[1]),
     }
     return r
 
@@ -241,7 +256,7 @@ def report(r):
     return (
         f"{r['scene']}: n = {r['n']}, {r['steps']} steps x {r['repeats']}\n"
         f"  1 thread: {r['psps1'] / 1e6:.2f} M particle-steps/s ({r['ns_particle']:.0f} ns per "
-        f"particle-step)\n"
+        f"particle-step); per CPU second: {r['psps1_cpu'] / 1e6:.2f} M\n"
         f"  2 threads: {r['psps2_per_core'] / 1e6:.2f} M particle-steps/s per core; speed-up "
         f"1 -> 2: {r['speedup']:.2f}\n"
         f"  per {inter}: {r['ns_interaction']:.1f} ns; per candidate pair: {r['ns_pair']:.1f} ns"
@@ -272,7 +287,8 @@ def fingerprint(steps=300):
 def solution(steps_measured=None):
     """10 000-sphere wet triaxial to 20 % axial strain at I = 1e-3, 2 threads, via Scene.run."""
     s = prepare("wet10k")
-    total = int(np.ceil(0.2 / strain_rate() / s.timestep))
+    rate = strain_rate(2.0 * float(np.mean(s.radii)))
+    total = int(np.ceil(0.2 / rate / s.timestep))
     steps = total if steps_measured is None else min(total, steps_measured)
     with wd.num_threads(2):
         t = time.perf_counter()
@@ -284,7 +300,7 @@ def solution(steps_measured=None):
         "steps_run": steps,
         "seconds": el,
         "seconds_extrapolated": el * total / steps,
-        "axial_strain": steps * s.timestep * strain_rate(),
+        "axial_strain": steps * s.timestep * rate,
         "q": float(q[2, 2] - 0.5 * (q[0, 0] + q[1, 1])),
         "dt": s.timestep,
     }
