@@ -277,8 +277,11 @@ print(f"run time {time.perf_counter() - T_START:.0f} s")
 # * a time step past the two-body limit is refused at construction, one past the packed
 #   network's bound too, and one that the network outgrows during compaction stops the run
 #   with `SimulationError`;
-# * with `check_stability=False`, 2.5 dt_c and more blow up (caught as a runaway
-#   displacement; the time step is capped just below the two-body limit, 2.7 dt_c here);
+# * with `check_stability=False`, up to 1.2 dt_c the sample stays in equilibrium (the
+#   Gershgorin bound is conservative); from 2.5 dt_c on (the time step capped just below the
+#   two-body limit, 2.7 dt_c) a damped run blows up and is stopped (runaway displacement),
+#   an undamped one is stopped or, worse, runs on far from equilibrium (stress error > 10 %):
+#   past the bound nothing guarantees that a wrong run announces itself;
 # * (full mode) at the defaults (dt = 0.8 x the 12-neighbour estimate, alpha = 0.2,
 #   I = 1e-3) the dry peak friction angle is within 1 degree and the cohesion within 10 % of
 #   the reference at the smallest inertial number, each allowance widened by twice the
@@ -291,8 +294,13 @@ print(f"run time {time.perf_counter() - T_START:.0f} s")
 assert refusals["two_body"] and "two-body" in refusals["two_body"]
 assert refusals["network"] and "Gershgorin" in refusals["network"]
 assert refusals["run"] is not None
+safe = [r for r in blowup if r["factor"] <= 1.2]
+assert safe and all(r["status"] == "ran" and r["stress_error"] < 1e-3 for r in safe), safe
 worst = [r for r in blowup if r["factor"] >= 2.5]
-assert worst and all(r["status"].startswith("SimulationError") for r in worst), worst
+assert worst, blowup
+for r in worst:  # damped: stopped; undamped: stopped or silently far from equilibrium
+    stopped = r["status"].startswith("SimulationError")
+    assert stopped or (r["damping"] == 0.0 and r["stress_error"] > 0.1), r
 if not FAST:  # fast mode has no I below the default: its reference is I = 1e-3 itself
     noise = min(size_stats, key=lambda s: abs(s["n"] - N))  # seed spread at about N spheres
     default = next(r for r in axis_i if r["x"] == 1e-3)
