@@ -22,7 +22,7 @@
 import os
 
 FAST = os.environ.get("WETDEM_FAST", "0") == "1"
-N = 150 if FAST else 500  # spheres per sample
+N = 150 if FAST else 1000  # spheres per sample
 SPANS = [0.0, 0.4] if FAST else [0.0, 0.3, 0.6]
 CONFINEMENTS = [5e3, 20e3] if FAST else [5e3, 10e3, 20e3]  # sigma3 [Pa]
 AXIAL_STRAIN = 0.1 if FAST else 0.3
@@ -34,9 +34,11 @@ SEED = 1
 FIGURE = None if FAST else "figures/07_polydispersity_effective_stress.png"
 
 # %% [markdown]
-# Sample size and rate: 500 spheres (seed 002: several thousand) at S up to 0.6
+# Sample size and rate: 1000 spheres (seed 002: several thousand) at S up to 0.6
 # (dmax/dmin = 4; S = 0.9 means dmax/dmin = 19, whose smallest grains set a time step 19
-# times smaller, and 500 spheres would hold only a handful of large ones). The inertial
+# times smaller, and 1000 spheres would hold only a handful of large ones). 500 spheres were
+# too few at S = 0.6: the periodic cell, compressed by 30 %, became narrower than twice the
+# largest interaction distance and wetdem stopped the test. The inertial
 # number is 1e-2, ten times seed 002's, to fit the machine: notebook 8 measures what this
 # costs at the peak (the steady state is less rate-sensitive than the peak); with the
 # steady state at epsilon 0.2-0.3 instead of 0.35-0.5 (a periodic cell has no walls to
