@@ -153,7 +153,7 @@ ax.plot(pc[n_b : n_c + 1], 1e3 * eps[n_b : n_c + 1], "s--", label="B-C drainage"
 ax.plot(pc[n_c : n_d + 1], 1e3 * eps[n_c : n_d + 1], "^:", label="C-D imbibition")
 ax.set_xlabel("contact stress p_cont [kPa]")
 ax.set_ylabel("volumetric strain [1e-3] (compression > 0)")
-ax.set_title(f"cycles at {STRESS / 1e3:.0f} kPa external stress")
+ax.set_title(f"cycles at {STRESS / 1e3:.1f} kPa external stress")
 ax.legend(fontsize=7)
 ax = axes[1]
 bins = np.linspace(-3, 6, 46)
