@@ -40,9 +40,10 @@ FIGURE = None if FAST else "figures/07_polydispersity_effective_stress.png"
 # too few at S = 0.6: the periodic cell, compressed by 30 %, became narrower than twice the
 # largest interaction distance and wetdem stopped the test. The inertial
 # number is 1e-2, ten times seed 002's, to fit the machine: notebook 8 measures what this
-# costs at the peak (the steady state is less rate-sensitive than the peak); with the
-# steady state at epsilon 0.2-0.3 instead of 0.35-0.5 (a periodic cell has no walls to
-# localise against and reaches it earlier; the window std is printed). Three confinements
+# costs at the peak (+1.3 degrees of friction angle on 300 spheres; the steady state's
+# sensitivity was not measured). The steady state is averaged over epsilon 0.2-0.3 instead
+# of seed 002's 0.35-0.5, also for cost; the largest standard deviation of q over the
+# window is printed (about 10 % of q). Three confinements
 # give a fit with one degree of freedom; the cohesion's uncertainty is the fit's residual
 # (printed). This resolves trends of several tens of percent, not seed 002's few percent.
 
