@@ -8,6 +8,7 @@ and fails on any error, the final assertions included.
 from __future__ import annotations
 
 import os
+import sys
 from pathlib import Path
 
 import pytest
@@ -39,6 +40,8 @@ def test_notebook_fast_mode(name, monkeypatch, table_cache):
     if not path.exists():
         pytest.fail(f"{path} missing: run python notebooks/src/build.py")
     monkeypatch.setenv("WETDEM_FAST", "1")
+    # the kernel ("python3", argv "python") must be this interpreter, with this wetdem
+    monkeypatch.setenv("PATH", os.path.dirname(sys.executable) + os.pathsep + os.environ["PATH"])
     monkeypatch.setenv("WETDEM_CACHE_DIR", str(table_cache))
     monkeypatch.setenv("OMP_WAIT_POLICY", os.environ.get("OMP_WAIT_POLICY", "passive"))
     nb = nbformat.read(path, as_version=4)

@@ -8,6 +8,8 @@ notebook that runs but loses the physics fails here too.
 
 from __future__ import annotations
 
+import os
+import sys
 from pathlib import Path
 
 import pytest
@@ -28,6 +30,8 @@ NAMES = [
 def test_notebook_fast_mode(name, monkeypatch, tmp_path):
     # reference: the notebook's own last cell (a physical assertion on the seed's finding)
     monkeypatch.setenv("WETDEM_FAST", "1")
+    # the kernel ("python3", argv "python") must be this interpreter, with this wetdem
+    monkeypatch.setenv("PATH", os.path.dirname(sys.executable) + os.pathsep + os.environ["PATH"])
     monkeypatch.setenv("OMP_WAIT_POLICY", "passive")
     monkeypatch.setenv("MPLBACKEND", "Agg")
     nb = nbformat.read(NOTEBOOKS / f"{name}.ipynb", as_version=4)
