@@ -253,7 +253,9 @@ def test_killed_sweep_resumes_without_recomputing(tmp_path):
     n = 10
     grid = {"x": list(range(n)), "calls_dir": [str(calls_dir)], "delay": [0.3]}
     script = KILLED.format(tests=str(TESTS), grid=grid, cache=str(cache))
-    proc = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE)
+    # cwd: not the repository root, whose source tree (no compiled core) would shadow the
+    # installed package for "python -c"
+    proc = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, cwd=TESTS)
     try:
         deadline = time.monotonic() + 60
         while len(list(cache.glob("*.npz"))) < 3:
@@ -356,7 +358,9 @@ def test_task_key_stable():
         "print(task_key(bridge_task, {'suction': 1e3, 'gap': 0.0}, 0))"
     )
     env = dict(os.environ, PYTHONHASHSEED="12345")
-    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, check=True)
+    out = subprocess.run(
+        [sys.executable, "-c", code], env=env, capture_output=True, check=True, cwd=TESTS
+    )
     # last line: an editable install's rebuild-on-import may print before it
     assert out.stdout.decode().strip().splitlines()[-1] == k
 
