@@ -133,6 +133,13 @@ struct YoungLaplaceTable {
   // eval() for these fields, without the neck, areas and fabric terms (half the blend, no sin).
   Bridge eval_dem(double r1, double r2, double gap, double suction) const;
   double rupture_distance(double r1, double r2, double suction) const;
+
+ private:
+  // The first M tabulated quantities into v and the fields of br they give (rupture, exists,
+  // force, volume, filling angles). False outside the table's domain: br is then the exact
+  // solver's whole bridge.
+  template <int M>
+  bool lookup_bridge(double r1, double r2, double gap, double suction, Bridge& br, double* v) const;
 };
 
 inline double YLTableData::rupture(double lu, double lr) const {
@@ -205,25 +212,34 @@ inline bool YLTableData::interpolate(double lu, double lr, double g, double& dru
   return true;
 }
 
-inline Bridge YoungLaplaceTable::eval(double r1, double r2, double gap, double suction) const {
+template <int M>
+inline bool YoungLaplaceTable::lookup_bridge(double r1, double r2, double gap, double suction,
+                                             Bridge& br, double* v) const {
   const double L = 0.5 * (r1 + r2);
   const bool swapped = r1 > r2;
   const double rs = swapped ? r2 : r1, rl = swapped ? r1 : r2;
   const double u = suction * L / gamma, r = rl / rs;
-  if (!table->in_domain(u, r))
-    return YoungLaplace{gamma, table->theta()}.eval(r1, r2, gap, suction);
-  const double lu = std::log(u), lr = std::log(r);
-  Bridge br;
-  double drup, v[YLTableData::kQ];
-  const bool ok = table->interpolate(lu, lr, std::fmax(gap, 0.0) / L, drup, v);
+  if (!table->in_domain(u, r)) {
+    br = YoungLaplace{gamma, table->theta()}.eval(r1, r2, gap, suction);
+    return false;
+  }
+  double drup;
+  const bool ok = table->interpolate<M>(std::log(u), std::log(r), std::fmax(gap, 0.0) / L, drup, v);
   br.rupture = drup * L;
-  if (!ok) return br;
+  if (!ok) return true;
   br.exists = true;
   br.force = 2.0 * kPi * gamma * L * v[0];
   br.volume = v[1] * L * L * L;
-  const double ds = v[2], dl = v[3];
-  br.filling1 = swapped ? dl : ds;
-  br.filling2 = swapped ? ds : dl;
+  br.filling1 = swapped ? v[3] : v[2];
+  br.filling2 = swapped ? v[2] : v[3];
+  return true;
+}
+
+inline Bridge YoungLaplaceTable::eval(double r1, double r2, double gap, double suction) const {
+  Bridge br;
+  double v[YLTableData::kQ];
+  if (!lookup_bridge<YLTableData::kQ>(r1, r2, gap, suction, br, v) || !br.exists) return br;
+  const double L = 0.5 * (r1 + r2);
   br.neck = v[4] * L;
   br.area_lg = v[5] * L * L;
   br.nn11 = v[6] * L * L;
@@ -234,23 +250,9 @@ inline Bridge YoungLaplaceTable::eval(double r1, double r2, double gap, double s
 }
 
 inline Bridge YoungLaplaceTable::eval_dem(double r1, double r2, double gap, double suction) const {
-  const double L = 0.5 * (r1 + r2);
-  const bool swapped = r1 > r2;
-  const double rs = swapped ? r2 : r1, rl = swapped ? r1 : r2;
-  const double u = suction * L / gamma, r = rl / rs;
-  if (!table->in_domain(u, r))
-    return YoungLaplace{gamma, table->theta()}.eval(r1, r2, gap, suction);
-  const double lu = std::log(u), lr = std::log(r);
   Bridge br;
-  double drup, v[YLTableData::kQ];
-  const bool ok = table->interpolate<4>(lu, lr, std::fmax(gap, 0.0) / L, drup, v);
-  br.rupture = drup * L;
-  if (!ok) return br;
-  br.exists = true;
-  br.force = 2.0 * kPi * gamma * L * v[0];
-  br.volume = v[1] * L * L * L;
-  br.filling1 = swapped ? v[3] : v[2];
-  br.filling2 = swapped ? v[2] : v[3];
+  double v[YLTableData::kQ];
+  lookup_bridge<4>(r1, r2, gap, suction, br, v);
   return br;
 }
 
