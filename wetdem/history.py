@@ -152,7 +152,7 @@ class History:
         n = scene.n
         rec["coordination"] = 2.0 * float(np.count_nonzero(inter["in_contact"])) / n
         if getattr(scene, "water", None) is not None:
-            st = scene.hydraulic_state()
+            st = scene._hydraulic_state(inter)  # the same interaction arrays, copied once
             rec["degree_of_saturation"] = st["degree_of_saturation"]
             rec["water_content"] = st["water_content"]
             rec["suction"] = math.nan if st["suction"] is None else float(st["suction"])

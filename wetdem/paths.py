@@ -35,7 +35,6 @@ from pathlib import Path
 import numpy as np
 
 from . import _validate as v
-from .errors import SimulationError
 from .history import History, boundary_matrix
 from .scene import Scene
 
@@ -268,6 +267,7 @@ class _Path:
 
 def _drive(path: _Path, *, progress, checkpoint, checkpoint_every, fresh: bool) -> PathResult:
     t0 = time.perf_counter()
+    before = path.state.get("seconds_before", 0.0)  # wall time of the runs before a resume
     checkpoint_every = _positive_int("checkpoint_every", checkpoint_every)
     path.setup()
     if fresh:
@@ -288,16 +288,13 @@ def _drive(path: _Path, *, progress, checkpoint, checkpoint_every, fresh: bool) 
                 h = path.history
                 bar.set_postfix_str(path.postfix(h[len(h) - 1]) if len(h) else "")
             if checkpoint is not None and (n_adv % checkpoint_every == 0 or path.state["done"]):
+                path.state["seconds_before"] = before + time.perf_counter() - t0
                 write_checkpoint(path, checkpoint)
-    except SimulationError:
-        if checkpoint is not None:
-            pass  # the last checkpoint stays the last good state on disk
-        raise
-    finally:
+    finally:  # on a SimulationError the last checkpoint on disk stays the last good state
         if bar is not None:
             bar.close()
     summ = path.summary()
-    summ["seconds"] = time.perf_counter() - t0 + path.state.get("seconds_before", 0.0)
+    summ["seconds"] = before + time.perf_counter() - t0
     summ["steps"] = int(path.scene.step - path.state["step0"])
     result = PathResult(path.kind, path.history, path.scene, summ, dict(path.params), path.extra)
     if not path.state.get("converged", True):
@@ -658,9 +655,6 @@ class _Suction(_Path):
 
     def postfix(self, rec):
         return f"s={rec['suction']:.4g} Pa Sr={rec['degree_of_saturation']:.4f}"
-
-    def budget(self):
-        return None
 
     def setup(self):
         # the suction of a stage is applied by advance(): the initial record is the state

@@ -636,7 +636,10 @@ class Scene:
         bridge, :math:`2\pi R^2 (1 - \cos\delta)`), ``suction`` [Pa] or None.
         ``V_voids = V - V_solids`` (overlaps neglected).
         """
-        inter = self._core.interactions()
+        return self._hydraulic_state(self._core.interactions())
+
+    def _hydraulic_state(self, inter: dict) -> dict:
+        """:meth:`hydraulic_state` from interaction arrays already copied out of the core."""
         br = inter["bridge"]
         vol = inter["bridge_volume"][br]
         r = self.radii
