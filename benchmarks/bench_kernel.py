@@ -116,23 +116,17 @@ def scene_size(name):
 
 def cache_path(name):
     kind = "poly" if name.startswith("poly") else "mono"
-    path = CACHE / f"{kind}_{scene_size(name)}.npz"
-    quick = path.with_name(path.stem + "_quick.npz")  # a compaction cut short (see RESULTS.md)
-    return quick if not path.exists() and quick.exists() else path
+    return CACHE / f"{kind}_{scene_size(name)}.npz"
 
 
 def packing(name, log=print):
     """The compacted, dry packing of a scene (cached)."""
     CACHE.mkdir(exist_ok=True)
     path = cache_path(name)
-    if path.exists() and not (CACHE / "cell800.npz").exists():
+    if path.exists():
         return wd.Scene.load(path)
     t0 = time.time()
     n = scene_size(name)
-    cell = CACHE / "cell800.npz"
-    if cell.exists() and not name.startswith("poly"):
-        # a compacted 800-sphere cell of the same material and stress, tiled (see RESULTS.md)
-        return _tile(wd.Scene.load(cell), (5, 5, 5) if n == 100_000 else (3, 2, 2))
     if n == 100_000:
         scene = _tile(packing(name.replace("100k", "10k"), log))
         rate = strain_rate()

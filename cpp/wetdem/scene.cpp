@@ -52,15 +52,25 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
   // distance, a function of the two radii alone at this law and suction. It is memoised per
   // pair slot, keyed by the two radii (a rebuild reorders the slots; a stale entry is simply
   // recomputed), and the whole memo by the law's parameters and the suction.
+  // The table law keeps more per slot (capillary::TableSlot, the same key): its rupture gap
+  // and the interpolation column of the pair's current eta cell, so that a bridge costs a
+  // contraction, not a tricubic blend, in steps where it stays in its cell.
+  constexpr bool kTable = std::is_same_v<Cap, capillary::YoungLaplaceTable>;
   const bool memo = kWet && by_suction && drying;
+  const bool slots = kTable && by_suction;
   if constexpr (kWet) {
-    if (memo) {
+    if (memo || slots) {
       std::vector<unsigned char> key(sizeof(Cap) + sizeof(double) + 1);
       std::memcpy(key.data(), &cap, sizeof(Cap));
       std::memcpy(key.data() + sizeof(Cap), &suction, sizeof(double));
       key.back() = static_cast<unsigned char>(wet.model);
-      if (key != rupture_key_) {
-        rupture_key_ = key;
+      const bool fresh = key != rupture_key_;
+      if (fresh) rupture_key_ = key;
+      if (slots) {
+        if (fresh) table_slots_.assign(static_cast<size_t>(np), capillary::TableSlot{});
+        else if (table_slots_.size() != static_cast<size_t>(np))
+          table_slots_.resize(static_cast<size_t>(np));
+      } else if (fresh) {
         rupture_.assign(static_cast<size_t>(3 * np), std::numeric_limits<double>::quiet_NaN());
       } else if (rupture_.size() != static_cast<size_t>(3 * np)) {
         rupture_.resize(static_cast<size_t>(3 * np), std::numeric_limits<double>::quiet_NaN());
@@ -85,13 +95,20 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
         return;
       } else {
         if (!memo) return;  // wetting path or volume control: bridges form only at contact
-        double* rc = &rupture_[static_cast<size_t>(3 * k)];
-        if (rc[0] != ra || rc[1] != rb) {
-          rc[0] = ra;
-          rc[1] = rb;
-          rc[2] = cap.rupture_distance(ra, rb, suction);
+        double rup;
+        if constexpr (kTable) {
+          capillary::TableSlot& sl = table_slots_[static_cast<size_t>(k)];
+          rup = (sl.r1 == ra && sl.r2 == rb) ? sl.rupture : cap.prepare(ra, rb, suction, sl);
+        } else {
+          double* rc = &rupture_[static_cast<size_t>(3 * k)];
+          if (rc[0] != ra || rc[1] != rb) {
+            rc[0] = ra;
+            rc[1] = rb;
+            rc[2] = cap.rupture_distance(ra, rb, suction);
+          }
+          rup = rc[2];
         }
-        const double reach = rsum + (1.0 + 1e-6) * rc[2];
+        const double reach = rsum + (1.0 + 1e-6) * rup;
         if (dist2 > kApart * reach * reach) return;  // NaN or inf reach: evaluate
       }
     }
@@ -106,8 +123,8 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
       if (by_suction) {
         if (had || drying || gap < 0.0) {
           capillary::Bridge br;
-          if constexpr (std::is_same_v<Cap, capillary::YoungLaplaceTable>)
-            br = cap.eval_dem(ra, rb, gap, suction);
+          if constexpr (kTable)
+            br = cap.eval_dem(ra, rb, gap, suction, table_slots_[static_cast<size_t>(k)]);
           else
             br = cap.eval(ra, rb, gap, suction);
           if (br.exists) {

@@ -110,6 +110,9 @@ class Scene {
   // drying path: per pair slot (r_a, r_b, rupture distance), and the law + suction it is for
   std::vector<double> rupture_;
   std::vector<unsigned char> rupture_key_;
+  // table law under suction control: per pair slot, what depends on the two radii alone
+  // (rupture gap, interpolation column; see capillary::TableSlot), reset with the same key
+  std::vector<capillary::TableSlot> table_slots_;
   Mat3 stress_now_ = Mat3::Zero();  // Love stress of the last force evaluation (when needed)
 
   bool needs_rebuild() const;

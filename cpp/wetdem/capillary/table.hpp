@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <vector>
 
 #include "wetdem/capillary/bridge.hpp"
@@ -93,6 +94,21 @@ class YLTableData {
   template <int M = kQ>
   bool interpolate(double lu, double lr, double g, double& drup, double out[kQ]) const;
 
+  // The pieces of interpolate(), for callers that keep what depends on (u, r) alone (the DEM's
+  // per-pair slots): the (u, r) stencil, the rupture gap from it, the eta stencil, the
+  // (u, r)-weighted column of 4 eta nodes x M quantities (float), and its contraction over eta
+  // to values. interpolate<M>() is exactly these steps, so both give the same bits.
+  void ur_stencil(double lu, double lr, int& i0, int& j0, double wu[4], double wr[4]) const {
+    stencil((lu - lu0_) / hu_, nu_, i0, wu);
+    stencil(lr / hr_, nr_, j0, wr);
+  }
+  double rupture_at(int i0, int j0, const double wu[4], const double wr[4]) const;
+  void eta_stencil(double eta, int& k0, double we[4]) const { stencil(eta / he_, ne_, k0, we); }
+  template <int M>
+  void column(int i0, int j0, int k0, const double wu[4], const double wr[4], float col[]) const;
+  template <int M>
+  static void contract(const float col[], const double we[4], double out[]);
+
   // 4-point Lagrange stencil on a uniform grid of n nodes; x in index units.
   static void stencil(double x, int n, int& i0, double w[4]) {
     int i = static_cast<int>(x) - 1;  // x >= 0 inside the domain; truncation = floor there
@@ -107,12 +123,6 @@ class YLTableData {
   }
 
  private:
-  // Tricubic blend of the table nodes from stencil origins and weights, then exp to values.
-  // Only the first M quantities are blended (the DEM needs force, volume and the two filling
-  // angles: M = 4); each one's arithmetic is the same whatever M.
-  template <int M = kQ>
-  void blend(int i0, int j0, int k0, const double wu[4], const double wr[4], const double we[4],
-             double out[kQ]) const;
   double theta_, u_min_, u_max_, r_max_, lu0_, hu_, hr_, he_;
   int nu_, nr_, ne_, failures_ = 0;
   std::vector<double> values_;       // [iu][ir][ie][q]
@@ -120,6 +130,24 @@ class YLTableData {
   std::vector<float> fvalues_;       // float copy of values_ used by lookup()
   void set_steps();
   void finish();
+};
+
+// What the DEM keeps per pair slot for the table law: everything that depends only on the two
+// radii at this table and suction (the (u, r) stencil's rupture gap, and the (u, r)-weighted
+// column of the current eta cell). Keyed by the radii, so a slot that a rebuild hands to
+// another pair of the same radii stays valid; the owner resets all slots when the suction or
+// the law changes. 144 bytes.
+struct TableSlot {
+  double r1 = std::numeric_limits<double>::quiet_NaN(), r2 = r1;
+  double drup = 0.0;        // D_rup / L (inside the domain)
+  double rupture = 0.0;     // rupture distance [m] (the exact solver's outside the domain)
+  std::int32_t k0 = -1;     // eta stencil origin of col (-1: none yet)
+  std::int32_t inside = 0;  // (u, r) inside the table's domain
+  float col[4 * 4] = {};    // column<4>() at k0
+  // the last bridge found, at dimensionless gap g (NaN: none): a pair in contact has g = 0
+  // in every step, so its bridge is the same
+  double g = std::numeric_limits<double>::quiet_NaN();
+  double v[4] = {};  // force, volume, filling angles (small sphere, large sphere) in L units
 };
 
 // Evaluator: interpolates the table of its contact angle; outside the table's (u, r) domain it
@@ -132,6 +160,12 @@ struct YoungLaplaceTable {
   // What the DEM loop stores (exists, force, volume, filling angles, rupture): the same bits as
   // eval() for these fields, without the neck, areas and fabric terms (half the blend, no sin).
   Bridge eval_dem(double r1, double r2, double gap, double suction) const;
+  // The same bits as eval_dem(), reusing what `slot` holds for these radii: on a hit, one
+  // square root, the eta stencil, a 4 x 4 contraction and 4 exponentials.
+  Bridge eval_dem(double r1, double r2, double gap, double suction, TableSlot& slot) const;
+  // Fills slot for these radii (domain, rupture gap; no column yet) and returns the rupture
+  // distance [m] (the bits of rupture_distance() inside the domain, which this then is).
+  double prepare(double r1, double r2, double suction, TableSlot& slot) const;
   double rupture_distance(double r1, double r2, double suction) const;
 
  private:
@@ -142,11 +176,8 @@ struct YoungLaplaceTable {
   bool lookup_bridge(double r1, double r2, double gap, double suction, Bridge& br, double* v) const;
 };
 
-inline double YLTableData::rupture(double lu, double lr) const {
-  int i0, j0;
-  double wu[4], wr[4];
-  stencil((lu - lu0_) / hu_, nu_, i0, wu);
-  stencil(lr / hr_, nr_, j0, wr);
+inline double YLTableData::rupture_at(int i0, int j0, const double wu[4],
+                                      const double wr[4]) const {
   double acc = 0.0;
   for (int i = 0; i < 4; ++i) {
     const double* row = &log_rupture_[static_cast<size_t>(i0 + i) * nr_ + j0];
@@ -157,39 +188,50 @@ inline double YLTableData::rupture(double lu, double lr) const {
   return e;
 }
 
+inline double YLTableData::rupture(double lu, double lr) const {
+  int i0, j0;
+  double wu[4], wr[4];
+  ur_stencil(lu, lr, i0, j0, wu, wr);
+  return rupture_at(i0, j0, wu, wr);
+}
+
 template <int M>
-inline void YLTableData::blend(int i0, int j0, int k0, const double wu[4], const double wr[4],
-                               const double we[4], double out[kQ]) const {
-  static_assert(M >= 1 && M <= kQ, "blend: 1 <= M <= kQ");
+inline void YLTableData::column(int i0, int j0, int k0, const double wu[4], const double wr[4],
+                                float col[]) const {
+  static_assert(M >= 1 && M <= kQ, "column: 1 <= M <= kQ");
   // For fixed (i, j) the 4 eta nodes x 8 quantities are 32 contiguous floats: accumulate the
-  // (u, r)-weighted blocks first (vectorises), then contract over eta.
-  float acc[4 * kQ] = {};
+  // (u, r)-weighted blocks (vectorises); col[e M + m] is node k0 + e, quantity m.
+  for (int m = 0; m < 4 * M; ++m) col[m] = 0.0f;
   for (int i = 0; i < 4; ++i)
     for (int j = 0; j < 4; ++j) {
       const float wij = static_cast<float>(wu[i] * wr[j]);
       const float* base =
           &fvalues_[((static_cast<size_t>(i0 + i) * nr_ + (j0 + j)) * ne_ + k0) * kQ];
       if constexpr (M == kQ) {
-        for (int m = 0; m < 4 * kQ; ++m) acc[m] += wij * base[m];
+        for (int m = 0; m < 4 * kQ; ++m) col[m] += wij * base[m];
       } else {
         for (int e = 0; e < 4; ++e)
-          for (int m = 0; m < M; ++m) acc[e * kQ + m] += wij * base[e * kQ + m];
+          for (int m = 0; m < M; ++m) col[e * M + m] += wij * base[e * kQ + m];
       }
     }
-  double res[kQ];
+}
+
+template <int M>
+inline void YLTableData::contract(const float col[], const double we[4], double out[]) {
+  double res[M];
   for (int q = 0; q < M; ++q)
-    res[q] =
-        we[0] * acc[q] + we[1] * acc[kQ + q] + we[2] * acc[2 * kQ + q] + we[3] * acc[3 * kQ + q];
+    res[q] = we[0] * col[q] + we[1] * col[M + q] + we[2] * col[2 * M + q] + we[3] * col[3 * M + q];
   exp_fast<M>(res, out);
 }
 
 inline void YLTableData::lookup(double lu, double lr, double eta, double out[kQ]) const {
   int i0, j0, k0;
   double wu[4], wr[4], we[4];
-  stencil((lu - lu0_) / hu_, nu_, i0, wu);
-  stencil(lr / hr_, nr_, j0, wr);
-  stencil(eta / he_, ne_, k0, we);
-  blend(i0, j0, k0, wu, wr, we, out);
+  ur_stencil(lu, lr, i0, j0, wu, wr);
+  eta_stencil(eta, k0, we);
+  float col[4 * kQ];
+  column<kQ>(i0, j0, k0, wu, wr, col);
+  contract<kQ>(col, we, out);
 }
 
 template <int M>
@@ -197,18 +239,14 @@ inline bool YLTableData::interpolate(double lu, double lr, double g, double& dru
                                      double out[kQ]) const {
   int i0, j0, k0;
   double wu[4], wr[4], we[4];
-  stencil((lu - lu0_) / hu_, nu_, i0, wu);
-  stencil(lr / hr_, nr_, j0, wr);
-  double lrup = 0.0;
-  for (int i = 0; i < 4; ++i) {
-    const double* row = &log_rupture_[static_cast<size_t>(i0 + i) * nr_ + j0];
-    lrup += wu[i] * (wr[0] * row[0] + wr[1] * row[1] + wr[2] * row[2] + wr[3] * row[3]);
-  }
-  exp_fast<1>(&lrup, &drup);
+  ur_stencil(lu, lr, i0, j0, wu, wr);
+  drup = rupture_at(i0, j0, wu, wr);
   if (!(g <= drup)) return false;
   const double eta = std::sqrt(std::fmax(0.0, 1.0 - g / drup));
-  stencil(eta / he_, ne_, k0, we);
-  blend<M>(i0, j0, k0, wu, wr, we, out);
+  eta_stencil(eta, k0, we);
+  float col[4 * M];
+  column<M>(i0, j0, k0, wu, wr, col);
+  contract<M>(col, we, out);
   return true;
 }
 
@@ -253,6 +291,63 @@ inline Bridge YoungLaplaceTable::eval_dem(double r1, double r2, double gap, doub
   Bridge br;
   double v[YLTableData::kQ];
   lookup_bridge<4>(r1, r2, gap, suction, br, v);
+  return br;
+}
+
+inline double YoungLaplaceTable::prepare(double r1, double r2, double suction,
+                                         TableSlot& slot) const {
+  const double L = 0.5 * (r1 + r2);
+  const double rs = r1 > r2 ? r2 : r1, rl = r1 > r2 ? r1 : r2;
+  const double u = suction * L / gamma, r = rl / rs;
+  slot.r1 = r1;
+  slot.r2 = r2;
+  slot.k0 = -1;
+  slot.g = std::numeric_limits<double>::quiet_NaN();
+  slot.inside = table->in_domain(u, r);
+  if (!slot.inside) {
+    slot.rupture = YoungLaplace{gamma, table->theta()}.rupture_distance(r1, r2, suction);
+    return slot.rupture;
+  }
+  int i0, j0;
+  double wu[4], wr[4];
+  table->ur_stencil(std::log(u), std::log(r), i0, j0, wu, wr);
+  slot.drup = table->rupture_at(i0, j0, wu, wr);
+  slot.rupture = slot.drup * L;
+  return slot.rupture;
+}
+
+inline Bridge YoungLaplaceTable::eval_dem(double r1, double r2, double gap, double suction,
+                                          TableSlot& slot) const {
+  if (!(slot.r1 == r1 && slot.r2 == r2)) prepare(r1, r2, suction, slot);
+  if (!slot.inside) return YoungLaplace{gamma, table->theta()}.eval(r1, r2, gap, suction);
+  Bridge br;
+  const double L = 0.5 * (r1 + r2);
+  const double drup = slot.drup, g = std::fmax(gap, 0.0) / L;
+  br.rupture = slot.rupture;
+  if (!(g <= drup)) return br;
+  const bool swapped = r1 > r2;
+  double* v = slot.v;
+  if (!(g == slot.g)) {  // (a contact, g = 0, hits every step)
+    const double eta = std::sqrt(std::fmax(0.0, 1.0 - g / drup));
+    int k0;
+    double we[4];
+    table->eta_stencil(eta, k0, we);
+    if (k0 != slot.k0) {  // entered another eta cell: re-weight its column (rare, quasi-static)
+      const double rs = swapped ? r2 : r1, rl = swapped ? r1 : r2;
+      int i0, j0;
+      double wu[4], wr[4];
+      table->ur_stencil(std::log(suction * L / gamma), std::log(rl / rs), i0, j0, wu, wr);
+      table->column<4>(i0, j0, k0, wu, wr, slot.col);
+      slot.k0 = k0;
+    }
+    YLTableData::contract<4>(slot.col, we, v);
+    slot.g = g;
+  }
+  br.exists = true;
+  br.force = 2.0 * kPi * gamma * L * v[0];
+  br.volume = v[1] * L * L * L;
+  br.filling1 = swapped ? v[3] : v[2];
+  br.filling2 = swapped ? v[2] : v[3];
   return br;
 }
 
