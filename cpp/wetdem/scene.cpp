@@ -67,7 +67,8 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
       const bool fresh = key != rupture_key_;
       if (fresh) rupture_key_ = key;
       if (slots) {
-        if (fresh) table_slots_.assign(static_cast<size_t>(np), capillary::TableSlot{});
+        if (fresh)
+          table_slots_.assign(static_cast<size_t>(np), capillary::TableSlot{});
         else if (table_slots_.size() != static_cast<size_t>(np))
           table_slots_.resize(static_cast<size_t>(np));
       } else if (fresh) {
