@@ -179,3 +179,30 @@ def test_low_stress_converges():
         scene, rep = packing.periodic(300, PSD, MAT, stress=1e3, seed=3, max_steps=100_000)
     np.testing.assert_allclose(np.diag(scene.stress()), 1e3, rtol=0.01)
     assert rep.unbalanced_force_ratio < 1e-3
+
+
+@pytest.mark.parametrize("domain", ["periodic", "box"])
+def test_gas_is_in_spatial_order(domain):
+    # Reference: a random order, in which a contact's two indices are |i - j| ~ n / 3 apart on
+    # average; in Z-order neighbours in space are mostly near in memory.
+    from scipy.spatial import cKDTree
+
+    x, r, dom = wd.packing.gas(2000, wd.psd.monodisperse(1e-3), domain=domain, seed=4)
+    perm = wd.packing.spatial_order(x, dom)
+    np.testing.assert_array_equal(perm, np.arange(len(x)))  # already in order
+    box = float(dom.volume ** (1 / 3)) if domain == "periodic" else None
+    pairs = cKDTree(x, boxsize=box).query_pairs(2.5e-3, output_type="ndarray")
+    assert len(pairs) > 2000
+    gap = np.abs(pairs[:, 0] - pairs[:, 1])
+    assert np.median(gap) < 0.05 * len(x)  # random order: ~ n / 3
+    shuffled = np.random.default_rng(0).permutation(len(x))
+    back = wd.packing.spatial_order(x[shuffled], dom)
+    np.testing.assert_array_equal(np.sort(back), np.arange(len(x)))  # a permutation
+    np.testing.assert_array_equal(x[shuffled][back], x)  # same order whatever the input order
+
+
+def test_spatial_order_rejects_bad_input():
+    with pytest.raises(TypeError, match="domain"):
+        wd.packing.spatial_order(np.zeros((3, 3)), "cube")
+    with pytest.raises(ValueError, match="positions"):
+        wd.packing.spatial_order(np.full((3, 3), np.nan), wd.PeriodicCell(1.0))

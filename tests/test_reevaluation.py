@@ -16,22 +16,28 @@ import wetdem as wd
 MAT = wd.Material.linear(young=50e6, stiffness_ratio=0.5, friction_angle=np.radians(30))
 
 
+# Interactions are keyed by their two particles: the periodic image of a pair changes when a
+# rebuild wraps a particle back into the cell, and the cell is wide enough (twice the largest
+# interaction distance) for a pair to interact through one image only.
+
+
 def bridges(scene):
     it = scene.interactions()
-    return {
-        (int(it["i"][k]), int(it["j"][k]), tuple(int(c) for c in it["image"][k])): float(
-            it["capillary_force"][k]
-        )
+    out = {
+        (int(it["i"][k]), int(it["j"][k])): float(it["capillary_force"][k])
         for k in np.flatnonzero(it["bridge"])
     }
+    assert len(out) == np.count_nonzero(it["bridge"])
+    return out
 
 
 def contacts(scene):
     it = scene.interactions()
     out = {}
     for k in np.flatnonzero(it["in_contact"]):
-        key = (int(it["i"][k]), int(it["j"][k]), tuple(int(c) for c in it["image"][k]))
+        key = (int(it["i"][k]), int(it["j"][k]))
         out[key] = (it["tangential_force"][k].copy(), float(it["normal_force"][k]))
+    assert len(out) == np.count_nonzero(it["in_contact"])
     return out
 
 

@@ -37,24 +37,38 @@ struct PairTable {
 
   Index size() const { return static_cast<Index>(a.size()); }
 
-  bool wet = false;  // set before resize(): allocate the bridge arrays
+  bool wet = false;  // set before resize_state(): allocate the bridge arrays
 
-  void resize(Index n) {
+  // A rebuild fills the keys (neighbour search), then the state (carried over from the old
+  // table by key), drops the old table, and only then allocates the per-step outputs: the
+  // two tables never hold outputs at the same time (peak memory).
+  void resize_keys(Index n) {
+    const size_t p = static_cast<size_t>(n);
+    a.resize(p);
+    b.resize(p);
+    shift.assign(3 * p, 0);
+  }
+  void resize_state(Index n) {
     const size_t p = static_cast<size_t>(n);
     if (wet) {
       cap_force.assign(p, 0.0);
       volume.assign(p, 0.0);
       filling.assign(2 * p, 0.0);
     }
-    a.resize(p);
-    b.resize(p);
-    shift.assign(3 * p, 0);
     shear.assign(3 * p, 0.0);
     flags.assign(p, 0);
     fn.assign(p, 0.0);
+  }
+  void resize_outputs(Index n) {
+    const size_t p = static_cast<size_t>(n);
     force.assign(3 * p, 0.0);
     couple.assign(3 * p, 0.0);
     arm.assign(2 * p, 0.0);
+  }
+  void resize(Index n) {
+    resize_keys(n);
+    resize_state(n);
+    resize_outputs(n);
   }
 };
 

@@ -204,7 +204,7 @@ NeighbourStats build_pairs(Particles& p, bool periodic, const PeriodicCell& cell
   Index total = 0;
   for (auto& f : found) total += static_cast<Index>(f.size());
   for (auto c : checked) stats.candidates_checked += c;
-  out.resize(total);
+  out.resize_keys(total);  // the caller sizes the state and the outputs
   out.a_start.assign(static_cast<size_t>(n + 1), 0);
   {
     Index k = 0, i = 0;

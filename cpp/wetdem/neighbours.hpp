@@ -22,9 +22,9 @@ struct NeighbourStats {
   Index candidates_checked = 0;
 };
 
-// Wraps periodic positions into the cell, then fills `out` with (a, b, shift) sorted by (a, b)
-// and builds the CSR indices. Throws std::runtime_error when the cell is too small for the
-// minimum-image convention.
+// Wraps periodic positions into the cell, then fills `out`'s keys (a, b, shift) sorted by
+// (a, b) and builds the CSR indices (state and outputs are left to the caller). Throws
+// std::runtime_error when the cell is too small for the minimum-image convention.
 NeighbourStats build_pairs(Particles& p, bool periodic, const PeriodicCell& cell,
                            const NeighbourParams& np, PairTable& out);
 
