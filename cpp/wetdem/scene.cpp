@@ -79,7 +79,8 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
     }
   }
 
-  auto body = [&](Index k, std::array<double, 12>& acc) {
+  // (inlined into the block loop: a call per pair cost ~10 % of a dry step)
+  auto body = [&](Index k, std::array<double, 12>& acc) WETDEM_INLINE {
     const Index a = pairs.a[k], b = pairs.b[k];
     Vec3 d = load3(x, b) - load3(x, a);
     if (per) {
@@ -531,6 +532,7 @@ void Scene::rebuild() {
   PairTable fresh;
   fresh.wet = wet.active();
   last_stats = build_pairs(p, periodic, cell, nparams, fresh);
+  fresh.resize_state(fresh.size());
   const auto orphans = carry_history(pairs, fresh);
   if (!orphans.empty() && !wet.by_suction() && wet.active()) {
     for (Index q : orphans) {  // out of range (should not happen): keep the liquid
@@ -538,7 +540,8 @@ void Scene::rebuild() {
       wet.reservoir[pairs.b[q]] += 0.5 * pairs.volume[q];
     }
   }
-  pairs = std::move(fresh);
+  pairs = std::move(fresh);  // frees the old table before the outputs are allocated
+  pairs.resize_outputs(pairs.size());
   if (!periodic) {
     for (Index i = 0; i < p.n; ++i) {
       for (int k = 0; k < 3; ++k) {

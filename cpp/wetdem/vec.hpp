@@ -9,6 +9,13 @@ using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
 using Index = std::int64_t;
 
+// Forces inlining of a hot lambda into the loop that calls it (GCC and Clang).
+#if defined(__GNUC__) || defined(__clang__)
+#define WETDEM_INLINE __attribute__((always_inline))
+#else
+#define WETDEM_INLINE
+#endif
+
 inline Vec3 load3(const double* a, Index i) {
   return Vec3(a[3 * i], a[3 * i + 1], a[3 * i + 2]);
 }
