@@ -16,16 +16,17 @@ inertial number 1e-3 with the lateral stresses servoed to 10 kPa):
   (``young_laplace_table``), drying path, suction s = 20 gamma / R_mean, i.e.
   s (R1 + R2) / (2 gamma) = 20 for two spheres of the number-mean radius.
 - ``dry100k``, ``wet100k``: 100 000 spheres, the compacted 10 000-sphere cell tiled 5 x 2 x 1
-  (a tiling of a periodic cell is itself a periodic packing; compacting 100 000 or even a
-  12 500-sphere base cell took too long on the shared machine), then 500 steps under the
-  stress servo.
+  (a tiling of a periodic cell is itself a periodic packing), put in Z-order, then 500 steps
+  under the stress servo.
 - ``poly10k``: 10 000 spheres, size span S = 0.9 (dmax/dmin = 19, uniform by mass, same number
   mean diameter as dry10k), dry.
 
-Compacted packings are cached in ``benchmarks/.cache`` (Scene.save/load are exact) so repeated
-runs do not recompact. Timings on the shared machines here are noisy: thread counts are
-interleaved and medians and ratios are reported. Each scene's peak memory is measured in a
-fresh subprocess (VmHWM before and after building the scene and running 100 steps).
+Every packing is in Z-order (``wetdem.packing.spatial_order``; the packings of
+``wetdem.packing`` come so). Compacted packings are cached in ``benchmarks/.cache``
+(Scene.save/load are exact) so repeated runs do not recompact. Timings on the shared machines
+here are noisy: thread counts are interleaved and medians and ratios are reported. Each
+scene's peak memory is measured in a fresh subprocess (VmHWM before and after building the
+scene and running 100 steps).
 """
 
 from __future__ import annotations
@@ -105,9 +106,16 @@ def _tile(scene, reps=(5, 2, 1)):
     pos = np.concatenate(xs)
     s = dom.fractional(pos)
     pos = (s - np.floor(s)) @ hh.T
-    out = wd.Scene(pos, np.concatenate(rs), scene.material, dom, local_damping=0.2)
-    out.set_velocities(np.concatenate(vs))
+    o = wd.packing.spatial_order(pos, dom)  # as the packings of wetdem.packing are
+    out = wd.Scene(pos[o], np.concatenate(rs)[o], scene.material, dom, local_damping=0.2)
+    out.set_velocities(np.concatenate(vs)[o])
     return out
+
+
+def in_spatial_order(scene):
+    """The packing with its spheres in Z-order (a packing cached before wetdem.packing
+    returned them so); velocities kept, contact springs restart from zero."""
+    return _tile(scene, (1, 1, 1))
 
 
 def scene_size(name):

@@ -206,3 +206,44 @@ def test_spatial_order_rejects_bad_input():
         wd.packing.spatial_order(np.zeros((3, 3)), "cube")
     with pytest.raises(ValueError, match="positions"):
         wd.packing.spatial_order(np.full((3, 3), np.nan), wd.PeriodicCell(1.0))
+
+
+def test_size_factor_is_one_up_to_the_measured_spans():
+    # reference: the servo rates were measured on dmax/dmin <= 3 (uniform by mass: d_m / d_min
+    # = 1.99); there the factor must leave them unchanged, and lower them beyond
+    rng = np.random.default_rng(0)
+
+    class Fake:
+        def __init__(self, d):
+            self.radii = 0.5 * d
+
+    for dist in (psd.monodisperse(1e-3), psd.uniform_by_mass(1e-3, 3e-3), PSD):
+        assert packing._size_factor(Fake(dist.sample(5000, rng))) == 1.0
+    f = packing._size_factor(Fake(psd.from_size_span(0.9, d_mean=1e-3).sample(5000, rng)))
+    assert 0.15 < f < 0.3  # 2 / 9.7
+
+
+@pytest.mark.parametrize(("n", "span"), [(1000, 0.7)])
+def test_wide_size_span_compacts(n, span):
+    # reference: the target stress and tolerances themselves. Before the size factor, this
+    # packing ended 12 % above the target with unbalanced force ratio 0.09 after 300 000 steps
+    # (the step follows the smallest spheres, the response the heaviest); now ~50 000 steps.
+    scene, rep = packing.periodic(
+        n, psd.from_size_span(span, d_mean=1e-3), MAT, stress=10e3, compaction_friction=0.0,
+        seed=1, tolerance=1e-2, max_steps=150_000,
+    )  # fmt: skip
+    np.testing.assert_allclose(rep.stress, 10e3, rtol=0.01)
+    assert rep.unbalanced_force_ratio < 1e-2
+    assert rep.steps < 150_000
+
+
+@pytest.mark.slow
+def test_size_span_09_compacts_at_10k():
+    # reference: as above, the issue-7 scene (S = 0.9, dmax/dmin = 19, 10 000 spheres): 121 000
+    # steps, 144 s on one core; the uncorrected servo stalled at 13 kPa on 2000 spheres
+    scene, rep = packing.periodic(
+        10_000, psd.from_size_span(0.9, d_mean=1e-3), MAT, stress=10e3,
+        compaction_friction=0.0, seed=1, tolerance=1e-2, max_steps=400_000,
+    )  # fmt: skip
+    np.testing.assert_allclose(rep.stress, 10e3, rtol=0.01)
+    assert rep.unbalanced_force_ratio < 1e-2

@@ -332,10 +332,23 @@ def _stiffness_number(scene, stress):
     return k / (stress * d)
 
 
+_SIZE_REF = 2.0  # d_mass / d_min up to which the servo rates were measured (dmax/dmin = 3)
+
+
+def _size_factor(scene):
+    r""":math:`\min(1, 2\,d_{min} / d_m)`, :math:`d_m = \sum d^4 / \sum d^3` the mass-weighted
+    mean diameter: the time step follows the smallest spheres, the packing's response the ones
+    that carry the mass (linear contacts: :math:`t_c \propto d`). Wide size spans need the rates
+    per step lowered by that ratio: at S = 0.9 (dmax/dmin = 19, d_m / d_min = 9.7) the
+    uncorrected servo left 2000 spheres at 13 kPa for a 10 kPa target after 200 000 steps."""
+    d = 2.0 * np.asarray(scene.radii, float)
+    return min(1.0, _SIZE_REF * float(d.min()) / float(np.sum(d**4) / np.sum(d**3)))
+
+
 def _rates(scene, stress):
     """Servo (gain, max_rate) [1/s] for this scene and target; see periodic() and box()."""
     dt = scene.timestep
-    scale = min(1.0, _KAPPA_REF / _stiffness_number(scene, stress))
+    scale = min(1.0, _KAPPA_REF / _stiffness_number(scene, stress)) * _size_factor(scene)
     if scene.periodic:  # the cell follows the Love stress: fast and stable (tests/conftest.py)
         rate = 0.5 / (1000 * dt)
     else:  # walls answer to the wall forces through the grains: a gentler servo is stable
@@ -585,9 +598,12 @@ periodic.__doc__ = (
     of the mean diameter at the force :math:`\sigma^* \bar d^2`): the loop gain grows with
     kappa, and 2500 is where these rates were measured (Y = 50 MPa, 2 mm, 10 kPa); at
     kappa = 25 000 (1 kPa) the uncorrected rates left the stress at 2.5-3 kPa after 200 000
-    steps. Runs until every diagonal Love stress is within ``stress_tol`` of the target and
-    the unbalanced force ratio is below ``tolerance``; with a ``compaction_friction`` this is
-    done twice (compaction friction, then the material's).
+    steps. Wide size distributions also scale c by :math:`\min(1, 2\,d_{min}/d_m)`
+    (:math:`d_m = \sum d^4/\sum d^3`; 1 up to dmax/dmin = 3 uniform by mass): the step
+    follows the smallest spheres, the response the heavy ones. Runs until every diagonal Love
+    stress is within ``stress_tol`` of the target and the unbalanced force ratio is below
+    ``tolerance``; with a ``compaction_friction`` this is done twice (compaction friction,
+    then the material's).
     """
     + _DOC_PARAMS
 )
