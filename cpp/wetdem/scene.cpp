@@ -58,25 +58,26 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
   constexpr bool kTable = std::is_same_v<Cap, capillary::YoungLaplaceTable>;
   const bool memo = kWet && by_suction && drying;
   const bool slots = kTable && by_suction;
+  // Every other law keeps the pair's last bridge (capillary::BridgeMemo): a contact, or a
+  // volume-controlled bridge whose gap does not change, costs a comparison, not a law.
+  // All three are keyed per slot by the radii (and the memo by control and gap), and reset
+  // together when the law, its parameters or the suction change.
   if constexpr (kWet) {
-    if (memo || slots) {
-      std::vector<unsigned char> key(sizeof(Cap) + sizeof(double) + 1);
-      std::memcpy(key.data(), &cap, sizeof(Cap));
-      std::memcpy(key.data() + sizeof(Cap), &suction, sizeof(double));
-      key.back() = static_cast<unsigned char>(wet.model);
-      const bool fresh = key != rupture_key_;
-      if (fresh) rupture_key_ = key;
-      if (slots) {
-        if (fresh)
-          table_slots_.assign(static_cast<size_t>(np), capillary::TableSlot{});
-        else if (table_slots_.size() != static_cast<size_t>(np))
-          table_slots_.resize(static_cast<size_t>(np));
-      } else if (fresh) {
-        rupture_.assign(static_cast<size_t>(3 * np), std::numeric_limits<double>::quiet_NaN());
-      } else if (rupture_.size() != static_cast<size_t>(3 * np)) {
-        rupture_.resize(static_cast<size_t>(3 * np), std::numeric_limits<double>::quiet_NaN());
-      }
+    std::vector<unsigned char> key(sizeof(Cap) + sizeof(double) + 1);
+    std::memcpy(key.data(), &cap, sizeof(Cap));
+    std::memcpy(key.data() + sizeof(Cap), &suction, sizeof(double));
+    key.back() = static_cast<unsigned char>(wet.model);
+    if (key != rupture_key_) {
+      rupture_key_ = key;
+      rupture_.clear();
+      table_slots_.clear();
+      memos_.clear();
     }
+    // (a resize keeps the entries, valid by their keys, and adds empty ones)
+    const size_t n1 = static_cast<size_t>(np);
+    if (memo && !kTable) rupture_.resize(3 * n1, std::numeric_limits<double>::quiet_NaN());
+    if (slots) table_slots_.resize(n1);
+    if (!kTable) memos_.resize(n1);
   }
 
   // (inlined into the block loop: a call per pair cost ~10 % of a dry step)
@@ -128,7 +129,7 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
           if constexpr (kTable)
             br = cap.eval_dem(ra, rb, gap, suction, table_slots_[static_cast<size_t>(k)]);
           else
-            br = cap.eval(ra, rb, gap, suction);
+            br = capillary::eval_memo(cap, ra, rb, gap, suction, memos_[static_cast<size_t>(k)]);
           if (br.exists) {
             pairs.flags[k] |= kBridge;
             fcap = br.force;
@@ -141,7 +142,8 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
           }
         }
       } else if (had) {
-        const capillary::Bridge br = cap.eval(ra, rb, gap, pairs.volume[k]);
+        const capillary::Bridge br =
+            capillary::eval_memo(cap, ra, rb, gap, pairs.volume[k], memos_[static_cast<size_t>(k)]);
         if (br.exists) {
           fcap = br.force;
           pairs.filling[2 * k] = br.filling1;

@@ -113,6 +113,8 @@ class Scene {
   // table law under suction control: per pair slot, what depends on the two radii alone
   // (rupture gap, interpolation column; see capillary::TableSlot), reset with the same key
   std::vector<capillary::TableSlot> table_slots_;
+  // every other law: per pair slot, the last bridge (capillary::BridgeMemo), same key
+  std::vector<capillary::BridgeMemo> memos_;
   Mat3 stress_now_ = Mat3::Zero();  // Love stress of the last force evaluation (when needed)
 
   bool needs_rebuild() const;

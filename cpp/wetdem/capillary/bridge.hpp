@@ -30,6 +30,45 @@ struct Bridge {
   bool exists = false;
 };
 
+// The DEM loop's memo of a pair's last bridge. Every law is a function of (R1, R2, control,
+// max(D, 0)) alone (control: suction or liquid volume), so when these four repeat (a contact
+// keeps D = 0 step after step; a volume-controlled bridge keeps its volume) the last result is
+// the answer, to the bit. Keyed by the four, so a rebuild that hands the slot to another pair
+// needs no reset; the owner resets the memos when the law or its parameters change.
+struct BridgeMemo {
+  double r1 = std::numeric_limits<double>::quiet_NaN(), r2 = r1, control = r1, d = r1;
+  double force = 0.0, volume = 0.0, filling1 = 0.0, filling2 = 0.0;
+  bool exists = false;
+};
+
+// cap.eval(r1, r2, gap, control) through the memo: on a hit, only the fields the DEM keeps
+// (exists, force, volume, filling angles) are set.
+template <class Cap>
+inline Bridge eval_memo(const Cap& cap, double r1, double r2, double gap, double control,
+                        BridgeMemo& m) {
+  const double d = std::fmax(gap, 0.0);
+  if (m.r1 == r1 && m.r2 == r2 && m.control == control && m.d == d) {
+    Bridge br;
+    br.exists = m.exists;
+    br.force = m.force;
+    br.volume = m.volume;
+    br.filling1 = m.filling1;
+    br.filling2 = m.filling2;
+    return br;
+  }
+  const Bridge br = cap.eval(r1, r2, gap, control);
+  m.r1 = r1;
+  m.r2 = r2;
+  m.control = control;
+  m.d = d;
+  m.exists = br.exists;
+  m.force = br.force;
+  m.volume = br.volume;
+  m.filling1 = br.filling1;
+  m.filling2 = br.filling2;
+  return br;
+}
+
 // 1 - cos(x) without cancellation.
 inline double one_minus_cos(double x) {
   const double h = std::sin(0.5 * x);

@@ -1,0 +1,85 @@
+"""The DEM loop's per-pair memos give the bits of the memo-free evaluator.
+
+The loop keeps, per pair slot, what a bridge law needs again: the table law (suction control)
+its rupture gap, the interpolation column of the pair's eta cell and its last bridge; every
+other law its last bridge, keyed by (R1, R2, control, max(D, 0)) (a contact keeps D = 0; a
+volume-controlled bridge keeps its volume). Reference: ``wetdem.capillary.evaluate``, which
+evaluates every bridge from scratch. The two must agree exactly, bridge by bridge, after the
+pairs have moved under strain, after neighbour rebuilds (which hand slots to other pairs) and
+after a change of suction or liquid (which invalidates the memos).
+"""
+
+import numpy as np
+import pytest
+from conftest import random_gas
+
+import wetdem as wd
+
+MAT = wd.Material.linear(young=50e6, stiffness_ratio=0.5, friction_angle=0.5)
+
+
+@pytest.fixture(scope="module")
+def packed():
+    pos, r, edge = random_gas(400, 0.6e-3, 1.4e-3, solid_fraction=0.3, seed=3, periodic=True)
+    s = wd.Scene(pos, r, MAT, wd.PeriodicCell(edge), local_damping=0.2)
+    for k in range(3):
+        s.set_stress_target(k, 5e3, gain=1.0, max_rate=5.0)
+    s.run(3000)
+    return s
+
+
+def check_bridges(s, law, suction=None):
+    inter = s.interactions()
+    br = inter["bridge"]
+    r = s.radii
+    control = (
+        {"suction": suction} if suction is not None else {"volume": inter["bridge_volume"][br]}
+    )
+    ev = wd.capillary.evaluate(
+        law, r[inter["i"][br]], r[inter["j"][br]], inter["gap"][br], **control
+    )
+    assert np.all(ev["exists"])
+    np.testing.assert_array_equal(inter["capillary_force"][br], ev["force"])
+    if suction is not None:
+        np.testing.assert_array_equal(inter["bridge_volume"][br], ev["volume"])
+    np.testing.assert_array_equal(inter["filling_angle"][br][:, 0], ev["filling_angle1"])
+    np.testing.assert_array_equal(inter["filling_angle"][br][:, 1], ev["filling_angle2"])
+    return int(br.sum()), int(np.count_nonzero(br & (inter["gap"] > 0)))
+
+
+def strained(packed, tmp_path, water):
+    packed.save(tmp_path / "s.npz")
+    s = wd.Scene.load(tmp_path / "s.npz")
+    s.wet(water)
+    s.set_strain_rate([0.0, 0.0, 20.0])  # compression on z: gaps change, bridges stretch
+    for k in (0, 1):
+        s.set_stress_target(k, 5e3, gain=1.0, max_rate=5.0)
+    rebuilds = s._core.rebuilds
+    s.run(3000)
+    assert s._core.rebuilds > rebuilds  # memos were carried through rebuilds
+    return s
+
+
+@pytest.mark.parametrize(
+    ("law", "path"),
+    [
+        ("young_laplace_table", "drying"),
+        ("young_laplace_table", "wetting"),
+        ("toroidal", "wetting"),
+    ],
+)
+def test_suction_memos_match_the_memo_free_evaluator(packed, tmp_path, law, path):
+    s = strained(packed, tmp_path, wd.Water(law, suction=300.0, path=path))
+    n, distant = check_bridges(s, law, 300.0)
+    assert n > 100 and distant > (50 if path == "drying" else 0)
+    s.set_suction(900.0)  # every memo is stale now
+    s.run(500)
+    n2, _ = check_bridges(s, law, 900.0)
+    assert n2 > 50
+
+
+@pytest.mark.parametrize("law", ["willett", "soulie", "richefeu"])
+def test_volume_memos_match_the_memo_free_evaluator(packed, tmp_path, law):
+    s = strained(packed, tmp_path, wd.Water(law, water_content=0.001))
+    n, distant = check_bridges(s, law)
+    assert n > 100 and distant > 0
