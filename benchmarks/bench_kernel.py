@@ -195,7 +195,9 @@ s.set_strain_rate([0, 0, bk.strain_rate(2 * r.mean())])
 s._core.run(100)
 print((hwm() - before) / n)
 """
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    # (not from the repository root, where the source tree would shadow the installed package)
+    here = str(Path(__file__).resolve().parent)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=here)
     if out.returncode != 0:
         return float("nan")
     return float(out.stdout.split()[-1])
@@ -239,6 +241,9 @@ def time_scene(name, steps, repeats, log=print):
         "psps1": n * steps / med[1],
         "psps2_per_core": n * steps / med[2] / 2,
         "speedup": med[1] / med[2],
+        # paired: each repeat's 1-thread time over the 2-thread time that follows it (the
+        # scene drifts under strain and the VM's neighbours come and go)
+        "speedups": [a / b for a, b in zip(times[1], times[2])],
         "ns_pair": med[1] / steps / pairs * 1e9,
         "ns_interaction": med[1] / steps / max(1, contacts + bridges) * 1e9,
         "ns_particle": med[1] / steps / n * 1e9,
@@ -260,7 +265,8 @@ def report(r):
         f"  1 thread: {r['psps1'] / 1e6:.2f} M particle-steps/s ({r['ns_particle']:.0f} ns per "
         f"particle-step); per CPU second: {r['psps1_cpu'] / 1e6:.2f} M\n"
         f"  2 threads: {r['psps2_per_core'] / 1e6:.2f} M particle-steps/s per core; speed-up "
-        f"1 -> 2: {r['speedup']:.2f}\n"
+        f"1 -> 2: {r['speedup']:.2f} (paired: median {statistics.median(r['speedups']):.2f}, "
+        f"range {min(r['speedups']):.2f}-{max(r['speedups']):.2f})\n"
         f"  per {inter}: {r['ns_interaction']:.1f} ns; per candidate pair: {r['ns_pair']:.1f} ns"
         f" (1 thread)\n"
         f"  pairs {r['pairs'] / r['n']:.2f}/particle, contacts {2 * r['contacts'] / r['n']:.2f}"

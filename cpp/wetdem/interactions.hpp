@@ -65,6 +65,13 @@ struct PairTable {
     couple.assign(3 * p, 0.0);
     arm.assign(2 * p, 0.0);
   }
+  // The per-step outputs are recomputed from the state after any rebuild; a rebuild drops the
+  // old table's before it sizes the new one's state (peak memory).
+  void release_outputs() {
+    std::vector<double>().swap(force);
+    std::vector<double>().swap(couple);
+    std::vector<double>().swap(arm);
+  }
   void resize(Index n) {
     resize_keys(n);
     resize_state(n);

@@ -99,7 +99,7 @@ NeighbourStats build_pairs(Particles& p, bool periodic, const PeriodicCell& cell
 
   // Counting sort of particles into bins.
   std::vector<std::int32_t> bin_of(static_cast<size_t>(n));
-  std::vector<Index> bin_start(static_cast<size_t>(nbins + 1), 0);
+  std::vector<std::int32_t> bin_start(static_cast<size_t>(nbins + 1), 0);  // (n < 2^31)
   std::vector<std::int32_t> bin_items(static_cast<size_t>(n));
   for (Index i = 0; i < n; ++i) {
     int c[3];
@@ -110,7 +110,7 @@ NeighbourStats build_pairs(Particles& p, bool periodic, const PeriodicCell& cell
   }
   for (Index b = 0; b < nbins; ++b) bin_start[b + 1] += bin_start[b];
   {
-    std::vector<Index> fill(bin_start.begin(), bin_start.end() - 1);
+    std::vector<std::int32_t> fill(bin_start.begin(), bin_start.end() - 1);
     for (Index i = 0; i < n; ++i) bin_items[fill[bin_of[i]]++] = static_cast<std::int32_t>(i);
   }
 

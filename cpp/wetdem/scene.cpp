@@ -533,7 +533,8 @@ void Scene::rebuild() {
   force_rebuild_ = false;
   PairTable fresh;
   fresh.wet = wet.active();
-  last_stats = build_pairs(p, periodic, cell, nparams, fresh);
+  last_stats = build_pairs(p, periodic, cell, nparams, fresh);  // (may throw: old table intact)
+  pairs.release_outputs();
   fresh.resize_state(fresh.size());
   const auto orphans = carry_history(pairs, fresh);
   if (!orphans.empty() && !wet.by_suction() && wet.active()) {
