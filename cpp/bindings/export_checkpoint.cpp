@@ -117,9 +117,17 @@ struct SceneCheckpoint {
     d["t_shear"] = arr(t.shear);
     d["t_flags"] = arr(t.flags);
     d["t_fn"] = arr(t.fn);
-    d["t_force"] = arr(t.force);
-    d["t_couple"] = arr(t.couple);
-    d["t_arm"] = arr(t.arm);
+    {  // (the checkpoint keeps the flat (P,3), (P,3), (P,2) arrays)
+      std::vector<double> f, c, m;
+      for (const PairOut& o : t.out) {
+        f.insert(f.end(), o.force, o.force + 3);
+        c.insert(c.end(), o.couple, o.couple + 3);
+        m.insert(m.end(), o.arm, o.arm + 2);
+      }
+      d["t_force"] = arr(f);
+      d["t_couple"] = arr(c);
+      d["t_arm"] = arr(m);
+    }
     d["t_cap_force"] = arr(t.cap_force);
     d["t_volume"] = arr(t.volume);
     d["t_filling"] = arr(t.filling);
@@ -226,9 +234,24 @@ struct SceneCheckpoint {
     get(d, "t_shear", t.shear);
     get(d, "t_flags", t.flags);
     get(d, "t_fn", t.fn);
-    get(d, "t_force", t.force);
-    get(d, "t_couple", t.couple);
-    get(d, "t_arm", t.arm);
+    {
+      std::vector<double> f, c, m;
+      get(d, "t_force", f);
+      get(d, "t_couple", c);
+      get(d, "t_arm", m);
+      const size_t np = f.size() / 3;
+      if (f.size() != 3 * np || c.size() != 3 * np || m.size() != 2 * np)
+        throw std::runtime_error("checkpoint: pair outputs");
+      t.out.assign(np, PairOut{});
+      for (size_t k = 0; k < np; ++k) {
+        for (int q = 0; q < 3; ++q) {
+          t.out[k].force[q] = f[3 * k + q];
+          t.out[k].couple[q] = c[3 * k + q];
+        }
+        t.out[k].arm[0] = m[2 * k];
+        t.out[k].arm[1] = m[2 * k + 1];
+      }
+    }
     get(d, "t_cap_force", t.cap_force);
     get(d, "t_volume", t.volume);
     get(d, "t_filling", t.filling);
@@ -262,7 +285,8 @@ struct SceneCheckpoint {
     const size_t n = static_cast<size_t>(p.n), np = t.a.size();
     if (p.pos.size() != 3 * n || p.vel.size() != 3 * n || p.mass.size() != n || t.b.size() != np ||
         t.shear.size() != 3 * np || t.a_start.size() != n + 1 || t.b_start.size() != n + 1 ||
-        t.b_list.size() != np || (t.wet && (t.cap_force.size() != np || t.volume.size() != np)))
+        t.b_list.size() != np || t.out.size() != np ||
+        (t.wet && (t.cap_force.size() != np || t.volume.size() != np)))
       throw std::invalid_argument("checkpoint: inconsistent array sizes (corrupt file?)");
   }
 };

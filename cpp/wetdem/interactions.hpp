@@ -10,6 +10,15 @@
 
 namespace wetdem {
 
+// What the interaction loop leaves for the particle pass, per pair (64 bytes, aligned).
+struct alignas(64) PairOut {
+  double force[3];   // total force on b exerted by a [N]
+  double couple[3];  // n x shear; torque on a = -arm[0] couple, on b = -arm[1] couple
+  double arm[2];     // lever arms from each centre to the contact point [m]
+  Vec3 f() const { return Vec3(force[0], force[1], force[2]); }
+  Vec3 c() const { return Vec3(couple[0], couple[1], couple[2]); }
+};
+
 // kBridge: a liquid bridge joins the pair; kEvent: a bridge broke, or may form, this step
 // (volume control settles these serially after the parallel loop).
 enum PairFlag : std::uint8_t { kInContact = 1, kBridge = 2, kEvent = 4 };
@@ -22,10 +31,10 @@ struct PairTable {
   std::vector<double> shear;        // (P,3) tangential contact force on b [N]
   std::vector<std::uint8_t> flags;  // (P,)
   // per-step outputs
-  std::vector<double> fn;      // (P,) normal contact force on b [N], >= 0 repulsive
-  std::vector<double> force;   // (P,3) total force on b exerted by a [N]
-  std::vector<double> couple;  // (P,3) n x shear; torque on a = -arm_a couple, on b = -arm_b couple
-  std::vector<double> arm;     // (P,2) lever arms from each centre to the contact point [m]
+  std::vector<double> fn;  // (P,) normal contact force on b [N], >= 0 repulsive
+  // force, couple and lever arms of each pair in one cache line (PairOut): both particles of
+  // the pair read them, the second one in scattered order
+  std::vector<PairOut> out;  // (P,)
   // wet scenes only (empty when dry): bridge state and outputs
   std::vector<double> cap_force;  // (P,) attractive capillary force [N], >= 0
   std::vector<double> volume;     // (P,) bridge liquid [m^3] (state under volume control)
@@ -59,19 +68,10 @@ struct PairTable {
     flags.assign(p, 0);
     fn.assign(p, 0.0);
   }
-  void resize_outputs(Index n) {
-    const size_t p = static_cast<size_t>(n);
-    force.assign(3 * p, 0.0);
-    couple.assign(3 * p, 0.0);
-    arm.assign(2 * p, 0.0);
-  }
+  void resize_outputs(Index n) { out.assign(static_cast<size_t>(n), PairOut{}); }
   // The per-step outputs are recomputed from the state after any rebuild; a rebuild drops the
   // old table's before it sizes the new one's state (peak memory).
-  void release_outputs() {
-    std::vector<double>().swap(force);
-    std::vector<double>().swap(couple);
-    std::vector<double>().swap(arm);
-  }
+  void release_outputs() { std::vector<PairOut>().swap(out); }
   void resize(Index n) {
     resize_keys(n);
     resize_state(n);

@@ -162,10 +162,11 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
       pairs.flags[k] &= static_cast<std::uint8_t>(~kInContact);
       pairs.fn[k] = 0.0;
       const Vec3 f = -fcap * n;
+      PairOut& o = pairs.out[k];
       for (int c = 0; c < 3; ++c) {
         pairs.shear[3 * k + c] = 0.0;
-        pairs.force[3 * k + c] = f[c];
-        pairs.couple[3 * k + c] = 0.0;
+        o.force[c] = f[c];
+        o.couple[c] = 0.0;
       }
       if (kWet && fcap != 0.0 && (need_stress || need_power)) {
         for (int r = 0; r < 3; ++r)
@@ -208,10 +209,14 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
     pairs.flags[k] |= kInContact;
     pairs.fn[k] = nr.force;
     store3(pairs.shear.data(), k, fs);
-    store3(pairs.force.data(), k, f);
-    store3(pairs.couple.data(), k, n.cross(fs));
-    pairs.arm[2 * k] = arm_a;
-    pairs.arm[2 * k + 1] = arm_b;
+    PairOut& o = pairs.out[k];
+    const Vec3 cp = n.cross(fs);
+    for (int c = 0; c < 3; ++c) {
+      o.force[c] = f[c];
+      o.couple[c] = cp[c];
+    }
+    o.arm[0] = arm_a;
+    o.arm[1] = arm_b;
     if (need_stress || need_power) {
       for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c) acc[3 * r + c] += f[r] * d[c];
@@ -383,13 +388,15 @@ void Scene::particle_pass(bool finish, double kick, bool start) {
     if (finish) {
       Vec3 f = p.mass[i] * gravity, t = Vec3::Zero();
       for (Index e = pairs.a_start[i]; e < pairs.a_start[i + 1]; ++e) {
-        f -= load3(pairs.force.data(), e);
-        t -= pairs.arm[2 * e] * load3(pairs.couple.data(), e);
+        const PairOut& o = pairs.out[e];
+        f -= o.f();
+        t -= o.arm[0] * o.c();
       }
       for (Index q = pairs.b_start[i]; q < pairs.b_start[i + 1]; ++q) {
         const Index e = pairs.b_list[q];
-        f += load3(pairs.force.data(), e);
-        t -= pairs.arm[2 * e + 1] * load3(pairs.couple.data(), e);
+        const PairOut& o = pairs.out[e];
+        f += o.f();
+        t -= o.arm[1] * o.c();
       }
       if (!periodic) {
         for (Index q = wall_contacts.start[i]; q < wall_contacts.start[i + 1]; ++q)
@@ -644,7 +651,7 @@ Mat3 Scene::love_stress(int part) const {
   auto tot = block_sum<9>(np, [&](Index k, std::array<double, 9>& acc) {
     if (part == 2 && !wet_pairs) return;  // no capillary forces in a dry scene
     const Vec3 d = branch(k);
-    Vec3 f = load3(pairs.force.data(), k);
+    Vec3 f = pairs.out[k].f();
     if (wet_pairs) {
       const Vec3 fc = (-pairs.cap_force[k] / d.norm()) * d;  // capillary force on b
       f = (part == 2) ? fc : (part == 1 ? Vec3(f - fc) : f);
@@ -700,7 +707,7 @@ Mat3 Scene::boundary_stress() const {
     Vec3 c;
     for (int q = 0; q < 3; ++q) c[q] = std::floor(sb[q]) - std::floor(sa[q]);
     if (c.isZero(0.0)) return;
-    const Vec3 l = h * c, f = load3(pairs.force.data(), k);
+    const Vec3 l = h * c, f = pairs.out[k].f();
     for (int r = 0; r < 3; ++r)
       for (int q = 0; q < 3; ++q) acc[3 * r + q] += f[r] * l[q];
   });
@@ -800,10 +807,9 @@ std::vector<double> Scene::resultant_forces() const {
 #pragma omp parallel for schedule(static) if (p.n > kReduceBlock)
   for (Index i = 0; i < p.n; ++i) {
     Vec3 f = p.mass[i] * gravity;
-    for (Index e = pairs.a_start[i]; e < pairs.a_start[i + 1]; ++e)
-      f -= load3(pairs.force.data(), e);
+    for (Index e = pairs.a_start[i]; e < pairs.a_start[i + 1]; ++e) f -= pairs.out[e].f();
     for (Index q = pairs.b_start[i]; q < pairs.b_start[i + 1]; ++q)
-      f += load3(pairs.force.data(), pairs.b_list[q]);
+      f += pairs.out[pairs.b_list[q]].f();
     if (!periodic)
       for (Index q = wall_contacts.start[i]; q < wall_contacts.start[i + 1]; ++q)
         f += wall_contacts.fn[q] * wall_normal(wall_contacts.wall[q]);
@@ -818,7 +824,7 @@ double Scene::unbalanced_force_ratio() const {
   const auto r = block_sum<1>(
       p.n, [&](Index i, std::array<double, 1>& acc) { acc[0] += load3(res.data(), i).norm(); });
   const auto c = block_sum<2>(pairs.size(), [&](Index k, std::array<double, 2>& acc) {
-    const double f = load3(pairs.force.data(), k).norm();
+    const double f = pairs.out[k].f().norm();
     if (f > 0) {
       acc[0] += f;
       acc[1] += 1;
