@@ -169,6 +169,15 @@ struct YoungLaplaceTable {
   double rupture_distance(double r1, double r2, double suction) const;
 
  private:
+  // The bridge from the first four dimensionless values (force, volume, filling angles of the
+  // small and the large sphere) at half the radius sum L; swapped: r1 is the larger sphere.
+  void set_bridge(const double* v, double L, bool swapped, Bridge& br) const {
+    br.exists = true;
+    br.force = 2.0 * kPi * gamma * L * v[0];
+    br.volume = v[1] * L * L * L;
+    br.filling1 = swapped ? v[3] : v[2];
+    br.filling2 = swapped ? v[2] : v[3];
+  }
   // The first M tabulated quantities into v and the fields of br they give (rupture, exists,
   // force, volume, filling angles). False outside the table's domain: br is then the exact
   // solver's whole bridge.
@@ -264,12 +273,7 @@ inline bool YoungLaplaceTable::lookup_bridge(double r1, double r2, double gap, d
   double drup;
   const bool ok = table->interpolate<M>(std::log(u), std::log(r), std::fmax(gap, 0.0) / L, drup, v);
   br.rupture = drup * L;
-  if (!ok) return true;
-  br.exists = true;
-  br.force = 2.0 * kPi * gamma * L * v[0];
-  br.volume = v[1] * L * L * L;
-  br.filling1 = swapped ? v[3] : v[2];
-  br.filling2 = swapped ? v[2] : v[3];
+  if (ok) set_bridge(v, L, swapped, br);
   return true;
 }
 
@@ -343,11 +347,7 @@ inline Bridge YoungLaplaceTable::eval_dem(double r1, double r2, double gap, doub
     YLTableData::contract<4>(slot.col, we, v);
     slot.g = g;
   }
-  br.exists = true;
-  br.force = 2.0 * kPi * gamma * L * v[0];
-  br.volume = v[1] * L * L * L;
-  br.filling1 = swapped ? v[3] : v[2];
-  br.filling2 = swapped ? v[2] : v[3];
+  set_bridge(v, L, swapped, br);
   return br;
 }
 
