@@ -80,7 +80,7 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
     if (!kTable) memos_.resize(n1);
   }
 
-  // (inlined into the block loop: a call per pair cost ~10 % of a dry step)
+  // (inlined into the block loop: the call per pair showed as its own hot symbol; ~5 %)
   auto body = [&](Index k, std::array<double, 12>& acc) WETDEM_INLINE {
     const Index a = pairs.a[k], b = pairs.b[k];
     Vec3 d = load3(x, b) - load3(x, a);
