@@ -177,7 +177,7 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
     const double overlap = -gap;
     const double arm_a = ra - 0.5 * overlap, arm_b = rb - 0.5 * overlap;
     const Vec3 wa = load3(w, a), wb = load3(w, b);
-    Vec3 vc = load3(v, b) - load3(v, a) - wb.cross(arm_b * n) - wa.cross(arm_a * n);
+    Vec3 vc = load3(v, b) - load3(v, a) - cross3(wb, arm_b * n) - cross3(wa, arm_a * n);
     if (per) vc += L * d;
     const double vn = vc.dot(n);
     const double ma = p.mass[a], mb = p.mass[b];
@@ -191,7 +191,7 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
       fs -= fs.dot(n) * n;
       const double l2 = fs.norm();
       if (l2 > 0) fs *= len / l2;
-      if (rot) fs += (step * 0.5 * (wa + wb).dot(n)) * n.cross(fs);
+      if (rot) fs += (step * 0.5 * (wa + wb).dot(n)) * cross3(n, fs);
     }
     const Vec3 vt = vc - vn * n;
     const double kt = law.kt(overlap, ra, rb);
@@ -210,7 +210,7 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
     pairs.fn[k] = nr.force;
     store3(pairs.shear.data(), k, fs);
     PairOut& o = pairs.out[k];
-    const Vec3 cp = n.cross(fs);
+    const Vec3 cp = cross3(n, fs);
     for (int c = 0; c < 3; ++c) {
       o.force[c] = f[c];
       o.couple[c] = cp[c];
