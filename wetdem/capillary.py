@@ -275,13 +275,15 @@ def _check_validity(law, r1, r2, control, gamma, theta) -> None:
     val = _LAWS[law]["validity"]
     if not val:
         return
-    ratio = np.maximum(r1, r2) / np.minimum(r1, r2)
-    checks = {"radius_ratio": ratio, "contact_angle": theta}
-    if "dimensionless_suction" in val:
-        checks["dimensionless_suction"] = control * 0.5 * (r1 + r2) / gamma
-    if "dimensionless_volume" in val:
-        reff = 2 * r1 * r2 / (r1 + r2)
-        checks["dimensionless_volume"] = control / reff**3
+    # extreme (finite) inputs may overflow or underflow here: inf then lands "outside"
+    with np.errstate(all="ignore"):
+        ratio = np.maximum(r1, r2) / np.minimum(r1, r2)
+        checks = {"radius_ratio": ratio, "contact_angle": theta}
+        if "dimensionless_suction" in val:
+            checks["dimensionless_suction"] = control * 0.5 * (r1 + r2) / gamma
+        if "dimensionless_volume" in val:
+            reff = 2 * r1 * r2 / (r1 + r2)
+            checks["dimensionless_volume"] = control / reff**3
     bad = []
     for q, x in checks.items():
         lo, hi = val[q]
