@@ -100,6 +100,8 @@ def gas(
     Returns
     -------
     positions : (n, 3) array [m]
+        In Z-order of the centres (:func:`spatial_order`): neighbours in space are near in
+        memory, which the force loop reads faster.
     radii : (n,) array [m]
     domain : PeriodicCell(L) or WallBox((0, 0, 0), (L, L, L))
     """
