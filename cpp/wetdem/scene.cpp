@@ -63,12 +63,18 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
   // All three are keyed per slot by the radii (and the memo by control and gap), and reset
   // together when the law, its parameters or the suction change.
   if constexpr (kWet) {
-    std::vector<unsigned char> key(sizeof(Cap) + sizeof(double) + 1);
-    std::memcpy(key.data(), &cap, sizeof(Cap));
-    std::memcpy(key.data() + sizeof(Cap), &suction, sizeof(double));
-    key.back() = static_cast<unsigned char>(wet.model);
-    if (key != rupture_key_) {
-      rupture_key_ = key;
+    // (compared in place: no allocation in the step)
+    const size_t nk = sizeof(Cap) + sizeof(double) + 1;
+    const auto model_byte = static_cast<unsigned char>(wet.model);
+    const bool same =
+        rupture_key_.size() == nk && std::memcmp(rupture_key_.data(), &cap, sizeof(Cap)) == 0 &&
+        std::memcmp(rupture_key_.data() + sizeof(Cap), &suction, sizeof(double)) == 0 &&
+        rupture_key_.back() == model_byte;
+    if (!same) {
+      rupture_key_.resize(nk);
+      std::memcpy(rupture_key_.data(), &cap, sizeof(Cap));
+      std::memcpy(rupture_key_.data() + sizeof(Cap), &suction, sizeof(double));
+      rupture_key_.back() = model_byte;
       rupture_.clear();
       table_slots_.clear();
       memos_.clear();

@@ -41,31 +41,23 @@ struct BridgeMemo {
   bool exists = false;
 };
 
-// cap.eval(r1, r2, gap, control) through the memo: on a hit, only the fields the DEM keeps
-// (exists, force, volume, filling angles) are set.
+// cap.eval(r1, r2, gap, control) through the memo. Only the fields the DEM keeps (exists,
+// force, volume, filling angles) are set, hit or miss.
 template <class Cap>
 inline Bridge eval_memo(const Cap& cap, double r1, double r2, double gap, double control,
                         BridgeMemo& m) {
   const double d = std::fmax(gap, 0.0);
-  if (m.r1 == r1 && m.r2 == r2 && m.control == control && m.d == d) {
-    Bridge br;
-    br.exists = m.exists;
-    br.force = m.force;
-    br.volume = m.volume;
-    br.filling1 = m.filling1;
-    br.filling2 = m.filling2;
-    return br;
+  if (!(m.r1 == r1 && m.r2 == r2 && m.control == control && m.d == d)) {
+    const Bridge full = cap.eval(r1, r2, gap, control);
+    m = BridgeMemo{
+        r1, r2, control, d, full.force, full.volume, full.filling1, full.filling2, full.exists};
   }
-  const Bridge br = cap.eval(r1, r2, gap, control);
-  m.r1 = r1;
-  m.r2 = r2;
-  m.control = control;
-  m.d = d;
-  m.exists = br.exists;
-  m.force = br.force;
-  m.volume = br.volume;
-  m.filling1 = br.filling1;
-  m.filling2 = br.filling2;
+  Bridge br;
+  br.exists = m.exists;
+  br.force = m.force;
+  br.volume = m.volume;
+  br.filling1 = m.filling1;
+  br.filling2 = m.filling2;
   return br;
 }
 
