@@ -36,6 +36,10 @@ target_include_directories(_core PRIVATE cpp)
 target_link_libraries(_core PRIVATE Eigen3::Eigen)
 target_compile_definitions(_core PRIVATE WETDEM_VERSION="${PROJECT_VERSION}" EIGEN_MPL2_ONLY)
 target_compile_options(_core PRIVATE -Wall -Wextra -Wpedantic)
+# sqrt without errno, and floating-point operations that do not trap (no program here reads
+# errno or FP exception flags): the same results, and the batched contact loop
+# (contact/batch.hpp) vectorises, its square roots and divisions computed for every lane
+target_compile_options(_core PRIVATE -fno-math-errno -fno-trapping-math)
 if(WETDEM_NATIVE)
   target_compile_options(_core PRIVATE -march=native)
 endif()

@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include "contact/batch.hpp"
 #include "reduce.hpp"
 
 namespace wetdem {
@@ -86,8 +87,27 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
     if (!kTable) memos_.resize(n1);
   }
 
-  // (inlined into the block loop: the call per pair showed as its own hot symbol; ~5 %)
-  auto body = [&](Index k, std::array<double, 12>& acc) WETDEM_INLINE {
+  // The pairs go through in chunks of kChunk consecutive pairs, stage by stage: geometry and
+  // the cheap reject for the whole chunk, then the normals (a square root and a division per
+  // pair), the bridges, the contacts, and last the stress sums. One contact's chain of square
+  // roots and divisions is longer than the out-of-order window holds for a pair at a time;
+  // short stage loops let the core overlap it across pairs. Each pair goes through the same
+  // operations in the same order as before, and every sum is taken in pair order: the bits
+  // do not change (the sums also keep the fixed blocks of block_sum: thread-count independent).
+  constexpr int kChunk = contact::kBatch;  // (so a chunk's contacts fit one batch)
+  struct Chunk {
+    Index k[kChunk];                          // surviving pairs of the chunk, in pair order
+    double d[kChunk][3], dist2[kChunk];       // branch a -> b, its squared length
+    double ra[kChunk], rb[kChunk];            // radii
+    double n[kChunk][3], gap[kChunk];         // unit normal, surface gap
+    double fcap[kChunk];                      // capillary force (attraction) [N]
+    double f[kChunk][3];                      // total force on b, for the stress sums
+    bool stressed[kChunk];                    // adds to the stress sums
+    int contact[kChunk], apart[kChunk];       // survivors in contact (gap < 0), and apart
+  };
+
+  // Stage 1: geometry and the cheap reject. Returns whether pair k goes on to the normals.
+  auto survive = [&](Index k, Chunk& c, int s) WETDEM_INLINE {
     const Index a = pairs.a[k], b = pairs.b[k];
     Vec3 d = load3(x, b) - load3(x, a);
     if (per) {
@@ -95,35 +115,47 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
     }
     const double ra = p.radius[a], rb = p.radius[b];
     const double dist2 = d.squaredNorm(), rsum = ra + rb;
+    // (written whether or not the pair survives: slot s is free until it does)
+    c.k[s] = k;
+    for (int q = 0; q < 3; ++q) c.d[s][q] = d[q];
+    c.dist2[s] = dist2;
+    c.ra[s] = ra;
+    c.rb[s] = rb;
     // Cheap reject before the square root and the history: a pair neither touching nor
     // bridged that stays apart has all its outputs at zero already (zeroed when it left
     // contact or lost its bridge, or never set), and nothing in it changes this step. The
     // margins keep the test conservative against the rounding of gap = |d| - ra - rb.
-    if (!(pairs.flags[k] & (kInContact | kBridge)) && dist2 > kApart * rsum * rsum) {
-      if constexpr (!kWet) {
-        return;
+    // (bitwise, not short-circuit: no branch to mispredict on a dry scene)
+    const bool held = (pairs.flags[k] & (kInContact | kBridge)) != 0;
+    const bool near = !(dist2 > kApart * rsum * rsum);
+    if constexpr (!kWet) {
+      return held | near;
+    } else {
+      if (held | near) return true;
+      if (!memo) return false;  // wetting path or volume control: bridges form only at contact
+      double rup;
+      if constexpr (kTable) {
+        capillary::TableSlot& sl = table_slots_[static_cast<size_t>(k)];
+        rup = (sl.r1 == ra && sl.r2 == rb) ? sl.rupture : cap.prepare(ra, rb, suction, sl);
       } else {
-        if (!memo) return;  // wetting path or volume control: bridges form only at contact
-        double rup;
-        if constexpr (kTable) {
-          capillary::TableSlot& sl = table_slots_[static_cast<size_t>(k)];
-          rup = (sl.r1 == ra && sl.r2 == rb) ? sl.rupture : cap.prepare(ra, rb, suction, sl);
-        } else {
-          double* rc = &rupture_[static_cast<size_t>(3 * k)];
-          if (rc[0] != ra || rc[1] != rb) {
-            rc[0] = ra;
-            rc[1] = rb;
-            rc[2] = cap.rupture_distance(ra, rb, suction);
-          }
-          rup = rc[2];
+        double* rc = &rupture_[static_cast<size_t>(3 * k)];
+        if (rc[0] != ra || rc[1] != rb) {
+          rc[0] = ra;
+          rc[1] = rb;
+          rc[2] = cap.rupture_distance(ra, rb, suction);
         }
-        const double reach = rsum + (1.0 + 1e-6) * rup;
-        if (dist2 > kApart * reach * reach) return;  // NaN or inf reach: evaluate
+        rup = rc[2];
       }
+      const double reach = rsum + (1.0 + 1e-6) * rup;
+      return !(dist2 > kApart * reach * reach);  // NaN or inf reach: evaluate
     }
-    const double dist = std::sqrt(dist2);  // = d.norm()
-    const double gap = dist - ra - rb;
-    const Vec3 n = d / dist;
+  };
+
+  // Stage 3: the bridge of survivor s (wet scenes).
+  auto bridge = [&](Chunk& c, int s, std::array<double, 12>& acc) WETDEM_INLINE {
+    const Index k = c.k[s];
+    const double ra = c.ra[s], rb = c.rb[s], gap = c.gap[s];
+    const Vec3 n(c.n[s][0], c.n[s][1], c.n[s][2]);
     // Capillary part: the bridge force along -n (attraction), evaluated for pairs that hold a
     // bridge or may get one; a broken bridge or a contact waiting for liquid is an event.
     double fcap = 0.0;
@@ -164,71 +196,131 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
       }
       pairs.cap_force[k] = fcap;
     }
-    if (gap >= 0.0) {
-      pairs.flags[k] &= static_cast<std::uint8_t>(~kInContact);
-      pairs.fn[k] = 0.0;
-      const Vec3 f = -fcap * n;
-      PairOut& o = pairs.out[k];
-      for (int c = 0; c < 3; ++c) {
-        pairs.shear[3 * k + c] = 0.0;
-        o.force[c] = f[c];
-        o.couple[c] = 0.0;
-      }
-      if (kWet && fcap != 0.0 && (need_stress || need_power)) {
-        for (int r = 0; r < 3; ++r)
-          for (int c = 0; c < 3; ++c) acc[3 * r + c] += f[r] * d[c];
-      }
-      return;
-    }
-    const double overlap = -gap;
-    const double arm_a = ra - 0.5 * overlap, arm_b = rb - 0.5 * overlap;
-    const Vec3 wa = load3(w, a), wb = load3(w, b);
-    Vec3 vc = load3(v, b) - load3(v, a) - cross3(wb, arm_b * n) - cross3(wa, arm_a * n);
-    if (per) vc += L * d;
-    const double vn = vc.dot(n);
-    const double ma = p.mass[a], mb = p.mass[b];
-    const contact::NormalResponse nr = law.normal(overlap, -vn, ra, rb, ma * mb / (ma + mb));
-
-    Vec3 fs = (pairs.flags[k] & kInContact) ? load3(pairs.shear.data(), k) : Vec3::Zero();
-    // Carry the spring into the new tangent plane (keeping its length), then twist it with the
-    // pair's mean spin about the normal.
-    const double len = fs.norm();
-    if (len > 0) {
-      fs -= fs.dot(n) * n;
-      const double l2 = fs.norm();
-      if (l2 > 0) fs *= len / l2;
-      if (rot) fs += (step * 0.5 * (wa + wb).dot(n)) * cross3(n, fs);
-    }
-    const Vec3 vt = vc - vn * n;
-    const double kt = law.kt(overlap, ra, rb);
-    fs -= (kt * step) * vt;
-    const double fmax = law.tan_phi * nr.force;
-    acc[10] += (nr.force - nr.elastic) * (-vn) * step;  // work of the viscous normal part
-    const double f2 = fs.squaredNorm();
-    if (f2 > fmax * fmax) {
-      // slip: work of the sliding force over the slip displacement (|F_trial| - F_max) / kt
-      const double ft = std::sqrt(f2);
-      if (kt > 0) acc[9] += fmax * (ft - fmax) / kt;
-      fs *= fmax / ft;
-    }
-    const Vec3 f = (nr.force - fcap) * n + fs;
-    pairs.flags[k] |= kInContact;
-    pairs.fn[k] = nr.force;
-    store3(pairs.shear.data(), k, fs);
+    c.fcap[s] = fcap;
+  };
+  // Outputs of survivor s, apart (gap >= 0): no contact force, the bridge's if any.
+  auto apart = [&](Chunk& c, int s) WETDEM_INLINE {
+    const Index k = c.k[s];
+    const double fcap = c.fcap[s];
+    const Vec3 n(c.n[s][0], c.n[s][1], c.n[s][2]);
+    pairs.flags[k] &= static_cast<std::uint8_t>(~kInContact);
+    pairs.fn[k] = 0.0;
+    const Vec3 f = -fcap * n;
     PairOut& o = pairs.out[k];
-    const Vec3 cp = cross3(n, fs);
-    for (int c = 0; c < 3; ++c) {
-      o.force[c] = f[c];
-      o.couple[c] = cp[c];
+    for (int q = 0; q < 3; ++q) {
+      pairs.shear[3 * k + q] = 0.0;
+      o.force[q] = f[q];
+      o.couple[q] = 0.0;
+      c.f[s][q] = f[q];
     }
-    o.arm[0] = arm_a;
-    o.arm[1] = arm_b;
-    if (need_stress || need_power) {
-      for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) acc[3 * r + c] += f[r] * d[c];
+    c.stressed[s] = kWet && fcap != 0.0;
+  };
+
+  // Stage 4: the contacts of the chunk, as one batch (contact::evaluate): gather, evaluate
+  // (vectorised across contacts), scatter in pair order.
+  auto gather = [&](const Chunk& c, int s, contact::Batch& B, int j) WETDEM_INLINE {
+    const Index k = c.k[s];
+    const Index a = pairs.a[k], b = pairs.b[k];
+    for (int q = 0; q < 3; ++q) B.n[q][j] = c.n[s][q];
+    B.overlap[j] = -c.gap[s];
+    B.ra[j] = c.ra[s];
+    B.rb[j] = c.rb[s];
+    // (the reduced mass serves only the dashpot: no division without one)
+    if (law.beta > 0) {
+      const double ma = p.mass[a], mb = p.mass[b];
+      B.meff[j] = ma * mb / (ma + mb);
+    } else {
+      B.meff[j] = 0.0;
+    }
+    B.fcap[j] = c.fcap[s];
+    const Vec3 dv = load3(v, b) - load3(v, a);
+    const bool had = pairs.flags[k] & kInContact;
+    Vec3 ld = Vec3::Zero();
+    if (per) ld = L * Vec3(c.d[s][0], c.d[s][1], c.d[s][2]);
+    for (int q = 0; q < 3; ++q) {
+      B.dv[q][j] = dv[q];
+      B.wa[q][j] = w[3 * a + q];
+      B.wb[q][j] = w[3 * b + q];
+      B.ld[q][j] = ld[q];
+      B.fs[q][j] = had ? pairs.shear[3 * k + q] : 0.0;
     }
   };
-  const auto tot = block_sum<12>(np, body);
+  auto scatter = [&](Chunk& c, int s, const contact::Batch& B, int j,
+                     std::array<double, 12>& acc) WETDEM_INLINE {
+    const Index k = c.k[s];
+    acc[10] += B.viscous[j];  // work of the viscous normal part
+    acc[9] += B.slip[j];      // work of sliding (+0 without slip: the same sum)
+    pairs.flags[k] |= kInContact;
+    pairs.fn[k] = B.fn[j];
+    PairOut& o = pairs.out[k];
+    for (int q = 0; q < 3; ++q) {
+      pairs.shear[3 * k + q] = B.fs[q][j];
+      o.force[q] = B.f[q][j];
+      o.couple[q] = B.cp[q][j];
+      c.f[s][q] = B.f[q][j];
+    }
+    o.arm[0] = B.arm_a[j];
+    o.arm[1] = B.arm_b[j];
+    c.stressed[s] = true;
+  };
+
+  const bool sums = need_stress || need_power;
+  const Index nb = n_blocks(np);
+  std::vector<std::array<double, 12>> part(static_cast<size_t>(nb));
+  // (small tables stay serial, as in block_sum; the result does not depend on it)
+#pragma omp parallel for schedule(static) if (nb > 1)
+  for (Index blk = 0; blk < nb; ++blk) {
+    std::array<double, 12> acc{};
+    Chunk c;
+    contact::Batch B;
+    const Index e = std::min(np, (blk + 1) * kReduceBlock);
+    for (Index k0 = blk * kReduceBlock; k0 < e; k0 += kChunk) {
+      const Index k1 = std::min(e, k0 + kChunk);
+      int ns = 0, nc = 0;
+      for (Index k = k0; k < k1; ++k) ns += static_cast<int>(survive(k, c, ns));
+      // Stage 2: normals and gaps, as dist = |d|, n = d / dist
+      for (int s = 0; s < ns; ++s) {
+        const double dist = std::sqrt(c.dist2[s]);
+        c.gap[s] = dist - c.ra[s] - c.rb[s];
+        const Vec3 n = Vec3(c.d[s][0], c.d[s][1], c.d[s][2]) / dist;
+        for (int q = 0; q < 3; ++q) c.n[s][q] = n[q];
+      }
+      int na = 0;
+      for (int s = 0; s < ns; ++s) {
+        if constexpr (kWet)
+          bridge(c, s, acc);
+        else
+          c.fcap[s] = 0.0;
+        // (sorted into contacts and pairs apart without a branch)
+        const bool touch = c.gap[s] < 0.0;
+        c.contact[nc] = s;
+        c.apart[na] = s;
+        nc += static_cast<int>(touch);
+        na += static_cast<int>(!touch);
+      }
+      for (int j = 0; j < na; ++j) apart(c, c.apart[j]);
+      for (int j = 0; j < nc; ++j) gather(c, c.contact[j], B, j);
+      B.m = nc;
+      if (per)
+        rot ? contact::evaluate<true, true>(law, B, step)
+            : contact::evaluate<true, false>(law, B, step);
+      else
+        rot ? contact::evaluate<false, true>(law, B, step)
+            : contact::evaluate<false, false>(law, B, step);
+      for (int j = 0; j < nc; ++j) scatter(c, c.contact[j], B, j, acc);
+      if (sums) {  // in pair order
+        for (int s = 0; s < ns; ++s) {
+          if (!c.stressed[s]) continue;
+          for (int r = 0; r < 3; ++r)
+            for (int q = 0; q < 3; ++q) acc[3 * r + q] += c.f[s][r] * c.d[s][q];
+        }
+      }
+    }
+    part[static_cast<size_t>(blk)] = acc;
+  }
+  std::array<double, 12> tot{};
+  for (const auto& q : part)
+    for (int j = 0; j < 12; ++j) tot[j] += q[j];
   if constexpr (kWet) {
     if (tot[11] > 0) settle_bridge_events();
   }
