@@ -481,6 +481,8 @@ void Scene::particle_pass(bool finish, double kick, bool start) {
   const bool have_ref = start && pos_at_build_.size() == p.pos.size();
   int bad = 0;
   double disp2 = 0.0;
+  constexpr Index kPrefetch = 16;
+  const Index nb_list = static_cast<Index>(pairs.b_list.size());
 #pragma omp parallel for schedule(static) reduction(max : bad, disp2) if (p.n > kReduceBlock)
   for (Index i = 0; i < p.n; ++i) {
     if (finish) {
@@ -492,6 +494,9 @@ void Scene::particle_pass(bool finish, double kick, bool start) {
       }
       for (Index q = pairs.b_start[i]; q < pairs.b_start[i + 1]; ++q) {
         const Index e = pairs.b_list[q];
+        // the b-side slots are scattered: fetch the one kPrefetch entries ahead (about two
+        // particles on) while this one is summed
+        if (q + kPrefetch < nb_list) __builtin_prefetch(&pairs.out[pairs.b_list[q + kPrefetch]]);
         const PairOut& o = pairs.out[e];
         f += o.f();
         t -= o.arm[1] * o.c();
@@ -503,9 +508,14 @@ void Scene::particle_pass(bool finish, double kick, bool start) {
       const Vec3 vi = load3(p.vel.data(), i), wi = load3(p.omega.data(), i);
       Vec3 fd = Vec3::Zero(), td = Vec3::Zero();  // damping force and torque
       if (alpha > 0) {
+        // -alpha |f| sign(v), 0 where v = 0; as copysign and a select (the same bits as the
+        // product with +-1), since the sign of a velocity component is a branch that the
+        // core cannot predict
         for (int c = 0; c < 3; ++c) {
-          if (vi[c] != 0) fd[c] = -alpha * std::abs(f[c]) * (vi[c] > 0 ? 1.0 : -1.0);
-          if (rot && wi[c] != 0) td[c] = -alpha * std::abs(t[c]) * (wi[c] > 0 ? 1.0 : -1.0);
+          const double dfc = std::copysign(alpha * std::abs(f[c]), -vi[c]);
+          const double dtc = std::copysign(alpha * std::abs(t[c]), -wi[c]);
+          fd[c] = vi[c] != 0 ? dfc : 0.0;
+          td[c] = (rot && wi[c] != 0) ? dtc : 0.0;
         }
         f += fd;
         t += td;
