@@ -94,7 +94,10 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
   // short stage loops let the core overlap it across pairs. Each pair goes through the same
   // operations in the same order as before, and every sum is taken in pair order: the bits
   // do not change (the sums also keep the fixed blocks of block_sum: thread-count independent).
-  constexpr int kChunk = contact::kBatch;  // (so a chunk's contacts fit one batch)
+  // (a chunk's contacts fit one batch; wet chunks are shorter: the bridges' slots and the
+  // law's tables crowd the L1 cache, and at 100 000 spheres 8 pairs ran 10-20 % faster than 32,
+  // at 10 000 the same within the noise; dry, 32 is 8 % faster than 8 at 10 000)
+  constexpr int kChunk = kWet ? 8 : contact::kBatch;
   struct Chunk {
     Index k[kChunk];                          // surviving pairs of the chunk, in pair order
     double d[kChunk][3], dist2[kChunk];       // branch a -> b, its squared length
@@ -277,6 +280,18 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
     for (Index k0 = blk * kReduceBlock; k0 < e; k0 += kChunk) {
       const Index k1 = std::min(e, k0 + kChunk);
       int ns = 0, nc = 0;
+      if constexpr (kTable) {
+        // (a slot is 2-3 cache lines that a large scene holds in memory, read by the reject
+        // and the bridge stages: fetch the next chunk's while this one is evaluated; 100k wet
+        // forces 41.5 -> 37 ms per step at chunks of 32)
+        if (slots) {
+          for (Index k = k0 + kChunk; k < std::min(np, k1 + kChunk); ++k) {
+            const char* sl = reinterpret_cast<const char*>(&table_slots_[static_cast<size_t>(k)]);
+            __builtin_prefetch(sl);
+            __builtin_prefetch(sl + sizeof(capillary::TableSlot) - 1);
+          }
+        }
+      }
       for (Index k = k0; k < k1; ++k) ns += static_cast<int>(survive(k, c, ns));
       // Stage 2: normals and gaps, as dist = |d|, n = d / dist
       for (int s = 0; s < ns; ++s) {
