@@ -89,24 +89,26 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
 
   // The pairs go through in chunks of kChunk consecutive pairs, stage by stage: geometry and
   // the cheap reject for the whole chunk, then the normals (a square root and a division per
-  // pair), the bridges, the contacts, and last the stress sums. One contact's chain of square
-  // roots and divisions is longer than the out-of-order window holds for a pair at a time;
-  // short stage loops let the core overlap it across pairs. Each pair goes through the same
-  // operations in the same order as before, and every sum is taken in pair order: the bits
-  // do not change (the sums also keep the fixed blocks of block_sum: thread-count independent).
+  // pair), the bridges, the contacts as one batch (contact::evaluate), and last the stress
+  // sums. The stages need no branch that depends on the pair (a reject or a contact is an
+  // index that advances, not a jump the core must guess: that is where the time went), and
+  // the batch vectorises. Each pair goes through the same operations in the same order as a
+  // pair at a time, and every sum is taken in pair order within the fixed blocks of
+  // block_sum: the bits do not change, whatever the thread count.
+  using Acc = std::array<double, 12>;  // stress (9), slip and viscous work, bridge events
   // (a chunk's contacts fit one batch; wet chunks are shorter: the bridges' slots and the
   // law's tables crowd the L1 cache, and at 100 000 spheres 8 pairs ran 10-20 % faster than 32,
   // at 10 000 the same within the noise; dry, 32 is 8 % faster than 8 at 10 000)
   constexpr int kChunk = kWet ? 8 : contact::kBatch;
   struct Chunk {
-    Index k[kChunk];                          // surviving pairs of the chunk, in pair order
-    double d[kChunk][3], dist2[kChunk];       // branch a -> b, its squared length
-    double ra[kChunk], rb[kChunk];            // radii
-    double n[kChunk][3], gap[kChunk];         // unit normal, surface gap
-    double fcap[kChunk];                      // capillary force (attraction) [N]
-    double f[kChunk][3];                      // total force on b, for the stress sums
-    bool stressed[kChunk];                    // adds to the stress sums
-    int contact[kChunk], apart[kChunk];       // survivors in contact (gap < 0), and apart
+    Index k[kChunk];                     // surviving pairs of the chunk, in pair order
+    double d[kChunk][3], dist2[kChunk];  // branch a -> b, its squared length
+    double ra[kChunk], rb[kChunk];       // radii
+    double n[kChunk][3], gap[kChunk];    // unit normal, surface gap
+    double fcap[kChunk];                 // capillary force (attraction) [N]
+    double f[kChunk][3];                 // total force on b, for the stress sums
+    bool stressed[kChunk];               // adds to the stress sums
+    int contact[kChunk], apart[kChunk];  // survivors in contact (gap < 0), and apart
   };
 
   // Stage 1: geometry and the cheap reject. Returns whether pair k goes on to the normals.
@@ -155,7 +157,7 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
   };
 
   // Stage 3: the bridge of survivor s (wet scenes).
-  auto bridge = [&](Chunk& c, int s, std::array<double, 12>& acc) WETDEM_INLINE {
+  auto bridge = [&](Chunk& c, int s, Acc& acc) WETDEM_INLINE {
     const Index k = c.k[s];
     const double ra = c.ra[s], rb = c.rb[s], gap = c.gap[s];
     const Vec3 n(c.n[s][0], c.n[s][1], c.n[s][2]);
@@ -248,8 +250,7 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
       B.fs[q][j] = had ? pairs.shear[3 * k + q] : 0.0;
     }
   };
-  auto scatter = [&](Chunk& c, int s, const contact::Batch& B, int j,
-                     std::array<double, 12>& acc) WETDEM_INLINE {
+  auto scatter = [&](Chunk& c, int s, const contact::Batch& B, int j, Acc& acc) WETDEM_INLINE {
     const Index k = c.k[s];
     acc[10] += B.viscous[j];  // work of the viscous normal part
     acc[9] += B.slip[j];      // work of sliding (+0 without slip: the same sum)
@@ -269,11 +270,11 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
 
   const bool sums = need_stress || need_power;
   const Index nb = n_blocks(np);
-  std::vector<std::array<double, 12>> part(static_cast<size_t>(nb));
+  std::vector<Acc> part(static_cast<size_t>(nb));
   // (small tables stay serial, as in block_sum; the result does not depend on it)
 #pragma omp parallel for schedule(static) if (nb > 1)
   for (Index blk = 0; blk < nb; ++blk) {
-    std::array<double, 12> acc{};
+    Acc acc{};
     Chunk c;
     contact::Batch B;
     const Index e = std::min(np, (blk + 1) * kReduceBlock);
@@ -333,7 +334,7 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
     }
     part[static_cast<size_t>(blk)] = acc;
   }
-  std::array<double, 12> tot{};
+  Acc tot{};
   for (const auto& q : part)
     for (int j = 0; j < 12; ++j) tot[j] += q[j];
   if constexpr (kWet) {

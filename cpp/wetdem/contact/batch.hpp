@@ -3,7 +3,8 @@
 // tangent plane and twisted, Coulomb slip) for up to kBatch contacts at once, with no branch
 // that depends on the contact, so that the compiler vectorises it across contacts. Each lane
 // performs exactly the operations, in the same order, of one contact evaluated alone: the
-// results are the same bits (tests/test_bridge_memos.py and the state hashes check it).
+// results are the same bits as the loop that evaluated one contact at a time (state hashes in
+// benchmarks/RESULTS.md); tests/test_contact_update.py checks it against NumPy.
 #pragma once
 #include <cmath>
 
@@ -16,22 +17,22 @@ constexpr int kBatch = 32;
 struct Batch {
   int m = 0;  // contacts in the batch
   // inputs, lane j
-  double n[3][kBatch];       // unit normal a -> b
-  double overlap[kBatch];    // > 0 [m]
+  double n[3][kBatch];     // unit normal a -> b
+  double overlap[kBatch];  // > 0 [m]
   double ra[kBatch], rb[kBatch];
-  double meff[kBatch];       // m_a m_b / (m_a + m_b) [kg]
-  double fcap[kBatch];       // capillary attraction [N] (0 dry)
-  double dv[3][kBatch];      // v_b - v_a [m/s]
+  double meff[kBatch];                  // m_a m_b / (m_a + m_b) [kg]
+  double fcap[kBatch];                  // capillary attraction [N] (0 dry)
+  double dv[3][kBatch];                 // v_b - v_a [m/s]
   double wa[3][kBatch], wb[3][kBatch];  // spins [rad/s]
-  double ld[3][kBatch];      // L d, the affine velocity of b relative to a (periodic cell)
-  double fs[3][kBatch];      // spring carried over (0 for a new contact); out: the new spring
+  double ld[3][kBatch];  // L d, the affine velocity of b relative to a (periodic cell)
+  double fs[3][kBatch];  // spring carried over (0 for a new contact); out: the new spring
   // outputs, lane j
-  double f[3][kBatch];       // total force on b [N]
-  double cp[3][kBatch];      // n x spring
-  double fn[kBatch];         // normal contact force [N]
+  double f[3][kBatch];   // total force on b [N]
+  double cp[3][kBatch];  // n x spring
+  double fn[kBatch];     // normal contact force [N]
   double arm_a[kBatch], arm_b[kBatch];
-  double viscous[kBatch];    // work of the viscous normal part this step [J]
-  double slip[kBatch];       // work of sliding this step [J] (0 without slip)
+  double viscous[kBatch];  // work of the viscous normal part this step [J]
+  double slip[kBatch];     // work of sliding this step [J] (0 without slip)
 };
 
 // per: periodic cell (add L d); rot: rotations on (twist the spring). Template parameters, so
@@ -70,8 +71,7 @@ WETDEM_INLINE inline void evaluate(const Law& law, Batch& B, double step) {
     q0 = scale ? q0 * sc : q0;
     q1 = scale ? q1 * sc : q1;
     q2 = scale ? q2 * sc : q2;
-    const double tw =
-        step * 0.5 * (((wa0 + wb0) * n0 + (wa1 + wb1) * n1) + (wa2 + wb2) * n2);
+    const double tw = step * 0.5 * (((wa0 + wb0) * n0 + (wa1 + wb1) * n1) + (wa2 + wb2) * n2);
     const double r0 = q0 + tw * (n1 * q2 - n2 * q1);
     const double r1 = q1 + tw * (n2 * q0 - n0 * q2);
     const double r2 = q2 + tw * (n0 * q1 - n1 * q0);
