@@ -40,6 +40,9 @@ target_compile_options(_core PRIVATE -Wall -Wextra -Wpedantic)
 # errno or FP exception flags): the same results, and the batched contact loop
 # (contact/batch.hpp) vectorises, its square roots and divisions computed for every lane
 target_compile_options(_core PRIVATE -fno-math-errno -fno-trapping-math)
+# no fused multiply-adds anywhere: the AVX2 clone of the contact batch, the baseline one and a
+# WETDEM_NATIVE build all round every product and sum alone, so all give the same bits
+target_compile_options(_core PRIVATE -ffp-contract=off)
 if(WETDEM_NATIVE)
   target_compile_options(_core PRIVATE -march=native)
 endif()

@@ -318,11 +318,11 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
       for (int j = 0; j < nc; ++j) gather(c, c.contact[j], B, j);
       B.m = nc;
       if (per)
-        rot ? contact::evaluate<true, true>(law, B, step)
-            : contact::evaluate<true, false>(law, B, step);
+        rot ? contact::evaluate_batch<true, true>(law, B, step)
+            : contact::evaluate_batch<true, false>(law, B, step);
       else
-        rot ? contact::evaluate<false, true>(law, B, step)
-            : contact::evaluate<false, false>(law, B, step);
+        rot ? contact::evaluate_batch<false, true>(law, B, step)
+            : contact::evaluate_batch<false, false>(law, B, step);
       for (int j = 0; j < nc; ++j) scatter(c, c.contact[j], B, j, acc);
       if (sums) {  // in pair order
         for (int s = 0; s < ns; ++s) {
