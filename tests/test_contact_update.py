@@ -18,19 +18,23 @@ import wetdem as wd
 YOUNG, RATIO, PHI = 50e6, 0.5, np.radians(30)
 
 
-@pytest.fixture(scope="module")
-def sheared():
+@pytest.fixture(scope="module", params=["dry", "wet"])
+def sheared(request):
     mat = wd.Material.linear(young=YOUNG, stiffness_ratio=RATIO, friction_angle=PHI)
     scene, _ = wd.packing.periodic(
         300, wd.psd.uniform_by_mass(80e-6, 120e-6), mat, stress=10e3, seed=4
     )
+    if request.param == "wet":  # bridges at s (R1 + R2) / (2 gamma) = 20, drying path
+        scene.wet(wd.Water("young_laplace_table", suction=20 * 0.0728 / 50e-6, path="drying"))
     scene.set_strain_rate([None, None, 20.0])
     scene.run(400)  # springs loaded by a shear, some at the Coulomb limit
     return scene
 
 
 @pytest.mark.parametrize("jiggle", [0.0, 2e-4, 2e-3])  # displacement / mean radius
-def test_contacts_match_numpy_reference(sheared, jiggle):
+def test_contacts_match_numpy_reference(sheared, jiggle, request):
+    """Wet: the bridge's attraction is taken from the kernel (its law is checked against the
+    exact solver elsewhere); the contact part around it is what this checks."""
     s = sheared
     it0 = s.interactions()
     spring0 = {
@@ -75,8 +79,12 @@ def test_contacts_match_numpy_reference(sheared, jiggle):
             slid += 1
         ft_ref[k] = fs
     np.testing.assert_allclose(it["tangential_force"], ft_ref, rtol=0, atol=1e-11 * scale)
-    # total force on j: normal along n plus the spring; zero for the pairs apart
-    f_ref = fn_ref[:, None] * n + ft_ref
+    # total force on j: normal along n less the bridge's attraction, plus the spring (for a
+    # pair apart only the bridge's attraction; zero without a bridge)
+    fcap = it.get("capillary_force", np.zeros(len(gap)))
+    f_ref = (fn_ref - fcap)[:, None] * n + ft_ref
+    if request.node.callspec.params["sheared"] == "wet":  # bridges in contact and apart
+        assert np.count_nonzero(fcap[touch]) > 300 and np.count_nonzero(fcap[~touch]) > 50
     np.testing.assert_allclose(it["force"], f_ref, rtol=0, atol=1e-11 * scale)
     now = {(int(i[k]), int(j[k])) for k in np.flatnonzero(touch)}
     opened, formed = len(set(spring0) - now), len(now - set(spring0))
