@@ -19,13 +19,7 @@
 
 #include "wetdem/capillary/bridge.hpp"
 #include "wetdem/capillary/young_laplace.hpp"
-
-// Kept inline in the DEM loop (GCC put it out of line there: 3.9 % of a wet step in calls).
-#if defined(__GNUC__) || defined(__clang__)
-#define WETDEM_TABLE_INLINE __attribute__((always_inline)) inline
-#else
-#define WETDEM_TABLE_INLINE inline
-#endif
+#include "wetdem/inline.hpp"
 
 namespace wetdem::capillary {
 
@@ -117,7 +111,8 @@ class YLTableData {
   static void contract(const float col[], const double we[4], double out[]);
 
   // 4-point Lagrange stencil on a uniform grid of n nodes; x in index units.
-  WETDEM_TABLE_INLINE static void stencil(double x, int n, int& i0, double w[4]) {
+  // (kept inline in the DEM loop: GCC put it out of line there, 3.9 % of a wet step in calls)
+  WETDEM_INLINE static void stencil(double x, int n, int& i0, double w[4]) {
     int i = static_cast<int>(x) - 1;  // x >= 0 inside the domain; truncation = floor there
     i = i < 0 ? 0 : (i > n - 4 ? n - 4 : i);
     i0 = i;
