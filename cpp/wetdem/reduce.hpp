@@ -15,9 +15,10 @@ inline Index n_blocks(Index n) {
   return (n + kReduceBlock - 1) / kReduceBlock;
 }
 
-// Sum of K components produced by f(i, out) for i in [0, n); f adds into out[0..K).
+// Sum of K components produced by f(i0, i1, out) over the fixed blocks [i0, i1) of [0, n);
+// f adds the block's items into out[0..K) in increasing order.
 template <int K, class F>
-std::array<double, K> block_sum(Index n, F&& f) {
+std::array<double, K> block_sum_ranges(Index n, F&& f) {
   const Index nb = n_blocks(n);
   std::vector<std::array<double, K>> part(static_cast<size_t>(nb));
   // small loops stay serial: a parallel region costs more than it saves (and much more on a
@@ -25,14 +26,21 @@ std::array<double, K> block_sum(Index n, F&& f) {
 #pragma omp parallel for schedule(static) if (nb > 1)
   for (Index b = 0; b < nb; ++b) {
     std::array<double, K> acc{};
-    const Index e = std::min(n, (b + 1) * kReduceBlock);
-    for (Index i = b * kReduceBlock; i < e; ++i) f(i, acc);
+    f(b * kReduceBlock, std::min(n, (b + 1) * kReduceBlock), acc);
     part[static_cast<size_t>(b)] = acc;
   }
   std::array<double, K> tot{};
   for (const auto& p : part)
     for (int k = 0; k < K; ++k) tot[k] += p[k];
   return tot;
+}
+
+// Sum of K components produced by f(i, out) for i in [0, n); f adds into out[0..K).
+template <int K, class F>
+std::array<double, K> block_sum(Index n, F&& f) {
+  return block_sum_ranges<K>(n, [&](Index i0, Index i1, std::array<double, K>& acc) {
+    for (Index i = i0; i < i1; ++i) f(i, acc);
+  });
 }
 
 // Largest value of f(i) (exact whatever the order).

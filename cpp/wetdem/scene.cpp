@@ -269,17 +269,11 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
   };
 
   const bool sums = need_stress || need_power;
-  const Index nb = n_blocks(np);
-  std::vector<Acc> part(static_cast<size_t>(nb));
-  // (small tables stay serial, as in block_sum; the result does not depend on it)
-#pragma omp parallel for schedule(static) if (nb > 1)
-  for (Index blk = 0; blk < nb; ++blk) {
-    Acc acc{};
+  const Acc tot = block_sum_ranges<12>(np, [&](Index b0, Index b1, Acc& acc) {
     Chunk c;
     contact::Batch B;
-    const Index e = std::min(np, (blk + 1) * kReduceBlock);
-    for (Index k0 = blk * kReduceBlock; k0 < e; k0 += kChunk) {
-      const Index k1 = std::min(e, k0 + kChunk);
+    for (Index k0 = b0; k0 < b1; k0 += kChunk) {
+      const Index k1 = std::min(b1, k0 + kChunk);
       int ns = 0, nc = 0;
       if constexpr (kTable) {
         // (a slot is 2-3 cache lines that a large scene holds in memory, read by the reject
@@ -332,11 +326,7 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
         }
       }
     }
-    part[static_cast<size_t>(blk)] = acc;
-  }
-  Acc tot{};
-  for (const auto& q : part)
-    for (int j = 0; j < 12; ++j) tot[j] += q[j];
+  });
   if constexpr (kWet) {
     if (tot[11] > 0) settle_bridge_events();
   }
