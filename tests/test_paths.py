@@ -96,14 +96,18 @@ def box(tmp_path_factory):
     return f
 
 
-@pytest.mark.parametrize("inertial, tol", [(1e-3, 0.03), (1e-4, 0.01)])
-def test_triaxial_in_wall_box(box, inertial, tol):
+@pytest.mark.parametrize("inertial, tol_mean", [(1e-3, 0.008), (1e-4, 0.004)])
+def test_triaxial_in_wall_box(box, inertial, tol_mean):
     # reference: the walls' lateral stress targets; walls answer to their servo through the
-    # grains, so the gain ceiling is lower than in a cell and the error scales with the rate
-    # (measured 2.2 % at I = 1e-3, 0.8 % at I = 1e-4: the docstring's figures)
+    # grains, so the gain ceiling is lower than in a cell. The mean error scales with the rate
+    # (packing seeds 1-4: 0.40-0.51 % at I = 1e-3, 0.11-0.27 % at I = 1e-4); the largest one
+    # comes with rearrangements at any rate (0.5-2.0 % at either), so it gets a looser bound
     scene = wd.Scene.load(box)
     r = paths.triaxial(scene, 10e3, axial_strain=0.01, inertial_number=inertial, progress=False)
-    assert r.summary["lateral_error_max"] < tol
+    h = r.history
+    late = h["axial_strain"] >= h["axial_strain"][0] + 0.02 * 0.01
+    assert np.mean(h["lateral_error"][late]) < tol_mean
+    assert r.summary["lateral_error_max"] < 0.03
     lo, hi = scene.walls
     h0 = r.history.reference[2, 2]
     assert r.history["axial_strain"][-1] == pytest.approx(1 - (hi[2] - lo[2]) / h0, rel=1e-12)

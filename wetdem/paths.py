@@ -594,8 +594,10 @@ def triaxial(
     the straining pauses after a record interval whose unbalanced force ratio exceeds it,
     until it is back below (``max_relax_steps`` at most per pause). Walls respond to their
     servo through the grains and allow a lower gain: on 300 spheres in a box at I = 1e-3 the
-    lateral error reached 2.8 % (1 % in a periodic cell); it scales with the strain rate, so
-    a lower inertial number holds the walls closer.
+    lateral error reached 2.8 % (1 % in a periodic cell). Its mean scales with the strain
+    rate (300 spheres, 4 packings: 0.4-0.5 % at I = 1e-3, 0.1-0.3 % at I = 1e-4), so a lower
+    inertial number holds the walls closer; its largest excursions, 0.5-2 %, come with
+    rearrangements at either rate.
 
     Summary: ``peak_deviator`` [Pa] (signed :math:`\sigma_a - \sigma_r`, total stress) and its
     ``axial_strain_at_peak``, ``friction_angle_peak`` (:math:`\arcsin((\sigma_1 - \sigma_3) /
