@@ -30,15 +30,32 @@ def estimate_timestep(radii, material: Material, coordination: int = 12) -> floa
 
     (3.5 kt: tangential stiffness raised by the rotational coupling of a solid sphere). With
     ``coordination=1`` this is the exact two-body limit ``2 / omega``.
+
+    With a dashpot (``restitution``), the normal modes are damped and the leapfrog limit of a
+    mode of damping ratio z is ``(2 / omega) (sqrt(1 + z^2) - z)``; the bound is the smaller
+    of the undamped one above and that of the normal modes, ``omega_n^2 = 2 Z k_n / m``,
+    ``z = beta omega_n / omega_pair`` (the dashpot ``2 beta sqrt(m* k_n)`` is proportional to
+    the stiffness, so the highest mode is the most damped). With ``coordination=1`` this is
+    the exact limit of two spheres in contact, ``(2 / omega)(sqrt(1 + beta^2) - beta)``
+    (tests/test_servo_viscous.py finds it by running either side of it).
+
     Hertz-Mindlin: the Rayleigh time ``pi R sqrt(rho/G) / (0.1631 nu + 0.8766)``, independent
-    of the overlap.
+    of the overlap (a dashpot is accounted for by the check against the contact network,
+    :meth:`Scene.critical_timestep`).
     """
     r = np.asarray(radii, dtype=float)
     rmin = float(r.min())
     m = material.density * 4.0 / 3.0 * math.pi * rmin**3
     if material.law == "linear":
-        k = material.young * rmin * max(1.0, 3.5 * (material.stiffness_ratio or 0.0))
-        return math.sqrt(2.0 * m / (coordination * k))
+        kn = material.young * rmin  # two spheres of radius rmin
+        k = kn * max(1.0, 3.5 * (material.stiffness_ratio or 0.0))
+        dt = math.sqrt(2.0 * m / (coordination * k))
+        beta = material.damping_ratio
+        if beta > 0:
+            wn = math.sqrt(2.0 * coordination * kn / m)  # normal modes only
+            z = beta * math.sqrt(coordination)  # beta wn / sqrt(kn / (m / 2))
+            dt = min(dt, 2.0 / (wn * (math.sqrt(1.0 + z * z) + z)))
+        return dt
     nu = material.poisson
     g = material.young / (2.0 * (1.0 + nu))
     return math.pi * rmin * math.sqrt(material.density / g) / (0.1631 * nu + 0.8766)
@@ -470,6 +487,14 @@ class Scene:
         (e + (1/T_i) * integral of e dt), which removes the steady error a proportional servo
         keeps while the sample deforms; the integral is not advanced while the rate is
         saturated, and is kept when the same target is set again.
+
+        With a dashpot (``restitution``) the measured stress answers the strain rate at once,
+        ``sigma = sigma_elastic + H rate``, and a proportional servo oscillates with growing
+        amplitude where ``(gain / |stress|) rho(H)`` passes 1. The kernel measures H in every
+        step (``scene._core.viscous_modulus``, (3, 3) [Pa s]) and uses at most ``0.5 |stress|
+        / sum_j |H_kj|`` (stress-controlled axes j) as the gain; ``scene._core.
+        servo_capped_steps`` counts the steps where that bound was lower than ``gain``
+        (``scene._core.servo_viscous_cap = False`` turns it off). Without a dashpot H = 0.
         """
         if axis not in (0, 1, 2):
             raise ValueError(f"axis must be 0, 1 or 2, got {axis!r}")

@@ -94,7 +94,9 @@ struct SceneCheckpoint {
                               s.energy.boundary_work,
                               static_cast<double>(s.forces_valid_),
                               static_cast<double>(s.force_rebuild_),
-                              s.max_cut_};
+                              s.max_cut_,
+                              static_cast<double>(s.servo_viscous_cap),
+                              static_cast<double>(s.servo_capped_steps)};
     d["scalars"] = arr(sc);
     d["gravity"] = vec(s.gravity);
     d["cell_h"] = mat(s.cell.h);
@@ -170,7 +172,8 @@ struct SceneCheckpoint {
     get(d, "p_inv_inertia", p.inv_inertia);
     std::vector<double> sc;
     get(d, "scalars", sc);
-    if (sc.size() != 29) throw std::invalid_argument("checkpoint: bad scalars");
+    // (29: written before the servo's viscous cap, which such a checkpoint leaves on)
+    if (sc.size() != 29 && sc.size() != 31) throw std::invalid_argument("checkpoint: bad scalars");
     size_t k = 0;
     s.periodic = sc[k++] != 0;
     s.model = static_cast<ContactModel>(static_cast<int>(sc[k++]));
@@ -197,6 +200,10 @@ struct SceneCheckpoint {
     s.forces_valid_ = sc[k++] != 0;
     s.force_rebuild_ = sc[k++] != 0;
     s.max_cut_ = sc[k++];
+    if (sc.size() == 31) {
+      s.servo_viscous_cap = sc[k++] != 0;
+      s.servo_capped_steps = static_cast<Index>(sc[k++]);
+    }
     s.gravity = vec_of(d, "gravity");
     s.cell.h = mat_of(d, "cell_h");
     s.cell.L = mat_of(d, "cell_L");

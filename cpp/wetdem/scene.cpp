@@ -41,6 +41,8 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
   const double suction = wet.suction;
   const bool need_stress = control.any_stress() && periodic;
   const bool need_power = track_energy && periodic;
+  // the dashpots' answer to the cell's strain rate, for the servo (apply_control)
+  const bool need_eta = need_stress && law.beta > 0;
   const Index np = pairs.size();
   const double* x = p.pos.data();
   const double* v = p.vel.data();
@@ -95,7 +97,8 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
   // the batch vectorises. Each pair goes through the same operations in the same order as a
   // pair at a time, and every sum is taken in pair order within the fixed blocks of
   // block_sum: the bits do not change, whatever the thread count.
-  using Acc = std::array<double, 12>;  // stress (9), slip and viscous work, bridge events
+  // stress (9), slip and viscous work, bridge events; viscous modulus (xx yy zz xy xz yz)
+  using Acc = std::array<double, 18>;
   // (a chunk's contacts fit one batch; wet chunks are shorter: the bridges' slots and the
   // law's tables crowd the L1 cache, and at 100 000 spheres 8 pairs ran 10-20 % faster than 32,
   // at 10 000 the same within the noise; dry, 32 is 8 % faster than 8 at 10 000)
@@ -269,7 +272,7 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
   };
 
   const bool sums = need_stress || need_power;
-  const Acc tot = block_sum_ranges<12>(np, [&](Index b0, Index b1, Acc& acc) {
+  const Acc tot = block_sum_ranges<18>(np, [&](Index b0, Index b1, Acc& acc) {
     Chunk c;
     contact::Batch B;
     for (Index k0 = b0; k0 < b1; k0 += kChunk) {
@@ -325,6 +328,25 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
             for (int q = 0; q < 3; ++q) acc[3 * r + q] += c.f[s][r] * c.d[s][q];
         }
       }
+      if (need_eta) {
+        // H_kj = (1/V) sum c (d_k n_k)(d_j n_j) over the contacts: an affine strain rate
+        // r_j (compression positive) closes each contact at r_j d_j n_j, and its dashpot adds
+        // c times that along n (clamp at zero ignored: an upper bound)
+        for (int j = 0; j < nc; ++j) {
+          const int s = c.contact[j];
+          const Index a = pairs.a[c.k[s]], b = pairs.b[c.k[s]];
+          const double ma = p.mass[a], mb = p.mass[b];
+          const double cd = law.dashpot(-c.gap[s], c.ra[s], c.rb[s], ma * mb / (ma + mb));
+          double u[3];
+          for (int q = 0; q < 3; ++q) u[q] = c.d[s][q] * c.n[s][q];
+          acc[12] += cd * u[0] * u[0];
+          acc[13] += cd * u[1] * u[1];
+          acc[14] += cd * u[2] * u[2];
+          acc[15] += cd * u[0] * u[1];
+          acc[16] += cd * u[0] * u[2];
+          acc[17] += cd * u[1] * u[2];
+        }
+      }
     }
   });
   if constexpr (kWet) {
@@ -334,6 +356,14 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
     for (int c = 0; c < 3; ++c) sigma(r, c) = tot[3 * r + c];
   friction += tot[9];
   viscous += tot[10];
+  viscous_modulus_.setZero();
+  if (need_eta) {
+    const double iv = 1.0 / cell.volume();
+    for (int k = 0; k < 3; ++k) viscous_modulus_(k, k) = tot[12 + k] * iv;
+    viscous_modulus_(0, 1) = viscous_modulus_(1, 0) = tot[15] * iv;
+    viscous_modulus_(0, 2) = viscous_modulus_(2, 0) = tot[16] * iv;
+    viscous_modulus_(1, 2) = viscous_modulus_(2, 1) = tot[17] * iv;
+  }
   if (need_stress || need_power) {
     stress_now_ = sigma / cell.volume();
     if (need_power) energy.boundary_work += -(sigma.cwiseProduct(L)).sum() * step;
@@ -347,7 +377,9 @@ void Scene::wall_forces(const Law& law, double& dissipation) {
     walls.force.fill(0.0);
     return;
   }
-  auto body = [&](Index k, std::array<double, 7>& acc) {
+  const bool need_eta = control.any_stress() && law.beta > 0;
+  // wall forces (6), viscous work, dashpot coefficients summed per axis (3)
+  auto body = [&](Index k, std::array<double, 10>& acc) {
     const Index i = wall_contacts.particle[k];
     const int wall = wall_contacts.wall[k];
     const int ax = wall / 2;
@@ -366,10 +398,18 @@ void Scene::wall_forces(const Law& law, double& dissipation) {
     wall_contacts.fn[k] = nr.force;
     acc[wall] += nr.force;
     acc[6] += (nr.force - nr.elastic) * (-vrel) * eval_dt_;
+    if (need_eta) acc[7 + ax] += law.dashpot(-gap, p.radius[i], kWallRadius, p.mass[i]);
   };
-  const auto tot = block_sum<7>(nw, body);
+  const auto tot = block_sum<10>(nw, body);
   for (int q = 0; q < 6; ++q) walls.force[q] = tot[q];
   dissipation += tot[6];
+  // a strain rate r of axis k moves each of its walls in at r w / 2: the dashpots of the spheres
+  // touching them push back at once, sigma_k = (F_lo + F_hi) / (2 A), by c r w / (4 A) each
+  viscous_modulus_.setZero();
+  if (need_eta) {
+    for (int k = 0; k < 3; ++k)
+      viscous_modulus_(k, k) = tot[7 + k] * (walls.hi[k] - walls.lo[k]) / (4.0 * walls.area(k));
+  }
 }
 
 void Scene::compute_forces() {
@@ -619,9 +659,30 @@ void Scene::apply_control() {
       measured = wall_stress();
     }
   }
+  // The dashpots answer a strain rate at once: sigma_k = sigma_elastic + sum_j H_kj r_j (H =
+  // viscous_modulus_). A proportional servo r_k = g_k (target - sigma_k) / s_k then maps the
+  // rates of one step to -(g_k / s_k) H_kj r_j in the next, an oscillation that grows where
+  // the spectral radius of that map passes 1: a packing with restitution 0.5 stayed agitated
+  // at twice its target stress (tests/test_servo_viscous.py). Each stress-controlled axis's
+  // gain is capped at 0.5 s_k / sum_j |H_kj| over the stress-controlled axes j, which bounds
+  // the radius by 1/2 (Gershgorin). Without a dashpot H = 0 and nothing changes.
+  std::array<double, 3> cap{kNoCap, kNoCap, kNoCap};
+  if (servo_viscous_cap && !viscous_modulus_.isZero(0.0)) {
+    bool bound = false;
+    for (int k = 0; k < 3; ++k) {
+      const AxisControl& ax = control.axis[k];
+      if (ax.mode != AxisControl::kStress) continue;
+      double row = 0.0;
+      for (int j = 0; j < 3; ++j)
+        if (control.axis[j].mode == AxisControl::kStress) row += std::abs(viscous_modulus_(k, j));
+      if (row > 0) cap[k] = 0.5 * ax.stress_scale / row;
+      bound = bound || cap[k] < ax.gain;
+    }
+    if (bound) ++servo_capped_steps;
+  }
   for (int k = 0; k < 3; ++k) {
-    control.axis[k].integrate(measured[k], dt);
-    const double rate = control.axis[k].rate(measured[k]);
+    control.axis[k].integrate(measured[k], dt, cap[k]);
+    const double rate = control.axis[k].rate(measured[k], cap[k]);
     if (periodic) {
       cell.L(k, k) = -rate;
     } else {
@@ -878,23 +939,32 @@ Energy Scene::energies() const {
 }
 
 template <class Law>
-double Scene::gershgorin(const Law& law) const {
+Scene::Gershgorin Scene::gershgorin(const Law& law) const {
   // Upper bound of the highest angular frequency of the linearised system (Gershgorin circles
   // of M^-1/2 K M^-1/2): w^2 <= max_i sum_c k_c (1/m_i + 1/sqrt(m_i m_j)), with k_c the larger
   // of the normal stiffness and the tangential one raised by the rotational coupling (3.5 kt
-  // for solid spheres: 1 + m R^2 / I).
+  // for solid spheres: 1 + m R^2 / I); and the same from the normal stiffnesses alone, the
+  // modes the dashpots damp, with the dashpots' largest ratio c / kn.
   const double rot_factor = rotations ? 3.5 : 1.0;
-  std::vector<double> w2(static_cast<size_t>(p.n), 0.0);
+  std::vector<double> w2(static_cast<size_t>(p.n), 0.0), w2n(static_cast<size_t>(p.n), 0.0);
+  double beta_r = 0.0;
   for (Index k = 0; k < pairs.size(); ++k) {
     const Index a = pairs.a[k], b = pairs.b[k];
     const Vec3 d = branch(k);
     const double ov = p.radius[a] + p.radius[b] - d.norm();
     if (ov <= 0) continue;
-    const double kc = std::max(law.kn_at(ov, p.radius[a], p.radius[b]),
-                               rot_factor * law.kt(ov, p.radius[a], p.radius[b]));
-    const double cross = kc / std::sqrt(p.mass[a] * p.mass[b]);
+    const double kn = law.kn_at(ov, p.radius[a], p.radius[b]);
+    const double kc = std::max(kn, rot_factor * law.kt(ov, p.radius[a], p.radius[b]));
+    const double g = std::sqrt(p.mass[a] * p.mass[b]);
+    const double cross = kc / g, cross_n = kn / g;
     w2[a] += kc * p.inv_mass[a] + cross;
     w2[b] += kc * p.inv_mass[b] + cross;
+    w2n[a] += kn * p.inv_mass[a] + cross_n;
+    w2n[b] += kn * p.inv_mass[b] + cross_n;
+    if (law.beta > 0) {
+      const double meff = p.mass[a] * p.mass[b] / (p.mass[a] + p.mass[b]);
+      beta_r = std::max(beta_r, law.dashpot(ov, p.radius[a], p.radius[b], meff) / kn);
+    }
   }
   if (!periodic) {
     for (Index k = 0; k < wall_contacts.size(); ++k) {
@@ -903,17 +973,38 @@ double Scene::gershgorin(const Law& law) const {
       const double xi = p.pos[3 * i + ax];
       const double dist = (wall % 2 == 0) ? xi - walls.lo[ax] : walls.hi[ax] - xi;
       const double ov = p.radius[i] - dist;
-      if (ov > 0) w2[i] += law.kn_at(ov, p.radius[i], kWallRadius) * p.inv_mass[i];
+      if (ov <= 0) continue;
+      const double kn = law.kn_at(ov, p.radius[i], kWallRadius);
+      w2[i] += kn * p.inv_mass[i];
+      w2n[i] += kn * p.inv_mass[i];
+      if (law.beta > 0)
+        beta_r = std::max(beta_r, law.dashpot(ov, p.radius[i], kWallRadius, p.mass[i]) / kn);
     }
   }
-  double m = 0;
-  for (double x : w2) m = std::max(m, x);
-  return m;
+  Gershgorin g;
+  for (size_t i = 0; i < w2.size(); ++i) {
+    g.w2 = std::max(g.w2, w2[i]);
+    g.w2n = std::max(g.w2n, w2n[i]);
+  }
+  g.beta_r = beta_r;
+  return g;
 }
 
 double Scene::critical_timestep() const {
-  const double w2 = model == ContactModel::kLinear ? gershgorin(linear) : gershgorin(hertz);
-  return w2 > 0 ? 2.0 / std::sqrt(w2) : std::numeric_limits<double>::infinity();
+  // Leapfrog (the dashpot reading the half-step velocity) on a mode of frequency w and
+  // damping ratio z is stable for w dt < 2 (sqrt(1 + z^2) - z). A dashpot c = beta_r kn per
+  // contact damps the normal modes in proportion to their frequency, z = beta_r w / 2: the
+  // bound of the highest normal mode, and 2 / w of the highest mode of all (tangential and
+  // rotational modes have no dashpot). Without a dashpot this is 2 / w (the same bits).
+  const Gershgorin g = model == ContactModel::kLinear ? gershgorin(linear) : gershgorin(hertz);
+  const double inf = std::numeric_limits<double>::infinity();
+  double dtc = g.w2 > 0 ? 2.0 / std::sqrt(g.w2) : inf;
+  if (g.beta_r > 0 && g.w2n > 0) {
+    const double wn = std::sqrt(g.w2n), z = 0.5 * g.beta_r * wn;
+    // 2 (sqrt(1 + z^2) - z) / wn, written without the cancellation at large z
+    dtc = std::min(dtc, 2.0 / (wn * (std::sqrt(1.0 + z * z) + z)));
+  }
+  return dtc;
 }
 
 std::vector<double> Scene::resultant_forces() const {

@@ -60,6 +60,10 @@ class Scene {
   Index step_count = 0;
   double time = 0;
   Index rebuilds = 0;
+  // Servo: cap each stress-controlled axis's gain at the stability limit of the dashpots'
+  // instantaneous response (apply_control); steps in which the cap bound
+  bool servo_viscous_cap = true;
+  Index servo_capped_steps = 0;
   NeighbourStats last_stats;  // of the last neighbour build
   Energy energy;  // dissipation and boundary-work accumulators (stored parts computed on demand)
   StepTimers timers;
@@ -68,6 +72,10 @@ class Scene {
   // Failure report of the last run(): empty when fine.
   std::string error;
   Index error_step = -1;
+
+  // d(measured stress_k)/d(strain rate_j) [Pa s] of the dashpots at the last force evaluation
+  // (zero without a dashpot or stress control), compression positive; walls: diagonal
+  Mat3 viscous_modulus() const { return viscous_modulus_; }
 
   // Advance n steps; returns the number of steps done (fewer when an error stopped the run).
   Index run(Index n);
@@ -116,6 +124,9 @@ class Scene {
   // every other law: per pair slot, the last bridge (capillary::BridgeMemo), same key
   std::vector<capillary::BridgeMemo> memos_;
   Mat3 stress_now_ = Mat3::Zero();  // Love stress of the last force evaluation (when needed)
+  // d(measured stress_k)/d(strain rate_j) of the dashpots at the last force evaluation [Pa s]
+  // (stress control with a dashpot only; else zero): the servo's viscous response
+  Mat3 viscous_modulus_ = Mat3::Zero();
 
   bool needs_rebuild() const;
   void compute_forces();
@@ -124,8 +135,13 @@ class Scene {
   void settle_bridge_events();
   template <class Law>
   void wall_forces(const Law& law, double& dissipation);
+  struct Gershgorin {
+    double w2 = 0;      // bound of the highest angular frequency squared [1/s^2]
+    double w2n = 0;     // the same from the normal stiffnesses alone (the damped modes)
+    double beta_r = 0;  // largest dashpot-to-normal-stiffness ratio c / kn of a contact [s]
+  };
   template <class Law>
-  double gershgorin(const Law& law) const;
+  Gershgorin gershgorin(const Law& law) const;
   // finish: sum pair slots, damp, second half kick (kick: fraction of dt); start: first half
   // kick and drift of the next step (updates max_disp2_, the cell or walls, error)
   void particle_pass(bool finish, double kick, bool start);

@@ -4,8 +4,11 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 
 namespace wetdem {
+
+constexpr double kNoCap = std::numeric_limits<double>::infinity();
 
 struct AxisControl {
   enum Mode { kStrainRate = 0, kStress = 1 } mode = kStrainRate;
@@ -18,20 +21,20 @@ struct AxisControl {
   double integral = 0;       // (1/T_i) * integral of the relative error over time [-]
 
   // Strain rate to apply next, from the stress measured now along this axis:
-  // gain * (e + integral), clipped to +-max_rate.
-  double rate(double measured) const {
+  // g * (e + integral), clipped to +-max_rate, with g = min(gain, cap) (see Scene::apply_control).
+  double rate(double measured, double cap = kNoCap) const {
     if (mode == kStrainRate) return strain_rate;
-    const double r = gain * ((stress - measured) / stress_scale + integral);
+    const double r = std::min(gain, cap) * ((stress - measured) / stress_scale + integral);
     return std::clamp(r, -max_rate, max_rate);
   }
 
   // One step of the integral action (PI servo), before rate(): the proportional servo alone
   // keeps a steady error while the sample deforms (the rate it must follow over its gain).
   // Conditional integration: not while the rate is saturated in the error's direction.
-  void integrate(double measured, double dt) {
+  void integrate(double measured, double dt, double cap = kNoCap) {
     if (mode != kStress || integral_time <= 0) return;
     const double e = (stress - measured) / stress_scale;
-    const double r = gain * (e + integral);
+    const double r = std::min(gain, cap) * (e + integral);
     if ((r >= max_rate && e > 0) || (r <= -max_rate && e < 0)) return;
     integral += e * dt / integral_time;
   }

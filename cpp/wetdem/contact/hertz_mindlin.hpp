@@ -26,6 +26,12 @@ struct HertzMindlin {
     if (beta > 0) f += 1.8257418583505538 * beta * std::sqrt(sn * meff) * rate;  // 2 sqrt(5/6)
     return {f > 0 ? f : 0.0, fe, sn};
   }
+  // Dashpot coefficient c [N s/m] (force c x overlap rate, before the clamp at 0).
+  inline double dashpot(double overlap, double r1, double r2, double meff) const {
+    if (!(beta > 0)) return 0.0;
+    const double sn = 2.0 * e_star * std::sqrt(r1 * r2 / (r1 + r2) * overlap);
+    return 1.8257418583505538 * beta * std::sqrt(sn * meff);
+  }
   inline double kt(double overlap, double r1, double r2) const {
     return 8.0 * g_star * std::sqrt(r1 * r2 / (r1 + r2) * overlap);
   }

@@ -27,6 +27,11 @@ struct Linear {
     if (beta > 0) f += 2.0 * beta * std::sqrt(meff * kn) * rate;
     return {f > 0 ? f : 0.0, fe, kn};
   }
+  // Dashpot coefficient c [N s/m] (force c x overlap rate, before the clamp at 0).
+  inline double dashpot(double overlap, double r1, double r2, double meff) const {
+    (void)overlap;
+    return beta > 0 ? 2.0 * beta * std::sqrt(meff * kn_of(young, r1, r2)) : 0.0;
+  }
   inline double kt(double overlap, double r1, double r2) const {
     (void)overlap;
     return stiffness_ratio * kn_of(young, r1, r2);
