@@ -943,11 +943,13 @@ Scene::Gershgorin Scene::gershgorin(const Law& law) const {
   // Upper bound of the highest angular frequency of the linearised system (Gershgorin circles
   // of M^-1/2 K M^-1/2): w^2 <= max_i sum_c k_c (1/m_i + 1/sqrt(m_i m_j)), with k_c the larger
   // of the normal stiffness and the tangential one raised by the rotational coupling (3.5 kt
-  // for solid spheres: 1 + m R^2 / I); and the same from the normal stiffnesses alone, the
-  // modes the dashpots damp, with the dashpots' largest ratio c / kn.
+  // for solid spheres: 1 + m R^2 / I). With dashpots, the same rows of the normal stiffnesses
+  // alone (the modes they damp), K_i, and of the dashpots, C_i (M^-1/2 C M^-1/2).
   const double rot_factor = rotations ? 3.5 : 1.0;
-  std::vector<double> w2(static_cast<size_t>(p.n), 0.0), w2n(static_cast<size_t>(p.n), 0.0);
-  double beta_r = 0.0;
+  const size_t n = static_cast<size_t>(p.n);
+  const bool damped = law.beta > 0;
+  std::vector<double> w2(n, 0.0), kr, cr;
+  if (damped) kr.assign(n, 0.0), cr.assign(n, 0.0);
   for (Index k = 0; k < pairs.size(); ++k) {
     const Index a = pairs.a[k], b = pairs.b[k];
     const Vec3 d = branch(k);
@@ -956,14 +958,16 @@ Scene::Gershgorin Scene::gershgorin(const Law& law) const {
     const double kn = law.kn_at(ov, p.radius[a], p.radius[b]);
     const double kc = std::max(kn, rot_factor * law.kt(ov, p.radius[a], p.radius[b]));
     const double g = std::sqrt(p.mass[a] * p.mass[b]);
-    const double cross = kc / g, cross_n = kn / g;
+    const double cross = kc / g;
     w2[a] += kc * p.inv_mass[a] + cross;
     w2[b] += kc * p.inv_mass[b] + cross;
-    w2n[a] += kn * p.inv_mass[a] + cross_n;
-    w2n[b] += kn * p.inv_mass[b] + cross_n;
-    if (law.beta > 0) {
+    if (damped) {
       const double meff = p.mass[a] * p.mass[b] / (p.mass[a] + p.mass[b]);
-      beta_r = std::max(beta_r, law.dashpot(ov, p.radius[a], p.radius[b], meff) / kn);
+      const double c = law.dashpot(ov, p.radius[a], p.radius[b], meff);
+      kr[a] += kn * (p.inv_mass[a] + 1.0 / g);
+      kr[b] += kn * (p.inv_mass[b] + 1.0 / g);
+      cr[a] += c * (p.inv_mass[a] + 1.0 / g);
+      cr[b] += c * (p.inv_mass[b] + 1.0 / g);
     }
   }
   if (!periodic) {
@@ -976,35 +980,36 @@ Scene::Gershgorin Scene::gershgorin(const Law& law) const {
       if (ov <= 0) continue;
       const double kn = law.kn_at(ov, p.radius[i], kWallRadius);
       w2[i] += kn * p.inv_mass[i];
-      w2n[i] += kn * p.inv_mass[i];
-      if (law.beta > 0)
-        beta_r = std::max(beta_r, law.dashpot(ov, p.radius[i], kWallRadius, p.mass[i]) / kn);
+      if (damped) {
+        kr[i] += kn * p.inv_mass[i];
+        cr[i] += law.dashpot(ov, p.radius[i], kWallRadius, p.mass[i]) * p.inv_mass[i];
+      }
     }
   }
-  Gershgorin g;
-  for (size_t i = 0; i < w2.size(); ++i) {
-    g.w2 = std::max(g.w2, w2[i]);
-    g.w2n = std::max(g.w2n, w2n[i]);
+  Gershgorin out;
+  for (size_t i = 0; i < n; ++i) out.w2 = std::max(out.w2, w2[i]);
+  if (damped) {
+    // Row i as one damped mode: w = sqrt(K_i), damping ratio z = C_i / (2 w) (exact for a
+    // single contact; a barely touching Hertz contact, soft and relatively much damped, adds
+    // little to either row), and leapfrog's limit 2 (sqrt(1 + z^2) - z) / w, written
+    // without the cancellation at large z
+    for (size_t i = 0; i < n; ++i) {
+      if (!(kr[i] > 0)) continue;
+      const double w = std::sqrt(kr[i]), z = cr[i] / (2.0 * w);
+      out.dt_damped = std::min(out.dt_damped, 2.0 / (w * (std::sqrt(1.0 + z * z) + z)));
+    }
   }
-  g.beta_r = beta_r;
-  return g;
+  return out;
 }
 
 double Scene::critical_timestep() const {
   // Leapfrog (the dashpot reading the half-step velocity) on a mode of frequency w and
-  // damping ratio z is stable for w dt < 2 (sqrt(1 + z^2) - z). A dashpot c = beta_r kn per
-  // contact damps the normal modes in proportion to their frequency, z = beta_r w / 2: the
-  // bound of the highest normal mode, and 2 / w of the highest mode of all (tangential and
-  // rotational modes have no dashpot). Without a dashpot this is 2 / w (the same bits).
+  // damping ratio z is stable for w dt < 2 (sqrt(1 + z^2) - z): the bound of the damped
+  // (normal) modes, and 2 / w of the highest mode of all (tangential and rotational modes
+  // have no dashpot). Without a dashpot this is 2 / w (the same bits as before).
   const Gershgorin g = model == ContactModel::kLinear ? gershgorin(linear) : gershgorin(hertz);
-  const double inf = std::numeric_limits<double>::infinity();
-  double dtc = g.w2 > 0 ? 2.0 / std::sqrt(g.w2) : inf;
-  if (g.beta_r > 0 && g.w2n > 0) {
-    const double wn = std::sqrt(g.w2n), z = 0.5 * g.beta_r * wn;
-    // 2 (sqrt(1 + z^2) - z) / wn, written without the cancellation at large z
-    dtc = std::min(dtc, 2.0 / (wn * (std::sqrt(1.0 + z * z) + z)));
-  }
-  return dtc;
+  const double dtc = g.w2 > 0 ? 2.0 / std::sqrt(g.w2) : std::numeric_limits<double>::infinity();
+  return std::min(dtc, g.dt_damped);
 }
 
 std::vector<double> Scene::resultant_forces() const {

@@ -3,6 +3,7 @@
 // run becomes unstable (non-finite state, runaway displacements).
 #pragma once
 #include <array>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -136,9 +137,9 @@ class Scene {
   template <class Law>
   void wall_forces(const Law& law, double& dissipation);
   struct Gershgorin {
-    double w2 = 0;      // bound of the highest angular frequency squared [1/s^2]
-    double w2n = 0;     // the same from the normal stiffnesses alone (the damped modes)
-    double beta_r = 0;  // largest dashpot-to-normal-stiffness ratio c / kn of a contact [s]
+    double w2 = 0;  // bound of the highest angular frequency squared [1/s^2]
+    // smallest leapfrog limit of the dashpot-damped rows [s] (inf without a dashpot)
+    double dt_damped = std::numeric_limits<double>::infinity();
   };
   template <class Law>
   Gershgorin gershgorin(const Law& law) const;
