@@ -37,7 +37,7 @@ def estimate_timestep(radii, material: Material, coordination: int = 12) -> floa
     ``z = beta omega_n / omega_pair`` (the dashpot ``2 beta sqrt(m* k_n)`` is proportional to
     the stiffness, so the highest mode is the most damped). With ``coordination=1`` this is
     the exact limit of two spheres in contact, ``(2 / omega)(sqrt(1 + beta^2) - beta)``
-    (tests/test_servo_viscous.py finds it by running either side of it).
+    (tests/test_dashpot_stability.py finds it by running either side of it).
 
     Hertz-Mindlin: the Rayleigh time ``pi R sqrt(rho/G) / (0.1631 nu + 0.8766)``, independent
     of the overlap (a dashpot is accounted for by the check against the contact network,

@@ -663,7 +663,7 @@ void Scene::apply_control() {
   // viscous_modulus_). A proportional servo r_k = g_k (target - sigma_k) / s_k then maps the
   // rates of one step to -(g_k / s_k) H_kj r_j in the next, an oscillation that grows where
   // the spectral radius of that map passes 1: a packing with restitution 0.5 stayed agitated
-  // at twice its target stress (tests/test_servo_viscous.py). Each stress-controlled axis's
+  // at twice its target stress (tests/test_dashpot_stability.py). Each stress-controlled axis's
   // gain is capped at 0.5 s_k / sum_j |H_kj| over the stress-controlled axes j, which bounds
   // the radius by 1/2 (Gershgorin). Without a dashpot H = 0 and nothing changes.
   std::array<double, 3> cap{kNoCap, kNoCap, kNoCap};
