@@ -124,3 +124,35 @@ def test_seeded_sampling_and_monodisperse():
 def test_bad_inputs_raise(build, match):
     with pytest.raises(ValueError, match=match):
         build()
+
+
+@pytest.mark.parametrize(
+    "curve",
+    [psd.uniform_by_mass(80e-6, 120e-6), psd.from_size_span(0.9, d_mean=100e-6)],
+    ids=["uniform-by-mass", "span-0.9-log"],
+)
+def test_sampled_diameters_are_the_c_library_bits(curve):
+    """Reference: the inverse-CDF formula of GradingCurve written out per sphere with Python's
+    math.pow and math.log (the C library). Sampling must give exactly these bits: NumPy's own
+    float64 power and log go through SIMD kernels chosen by the CPU, so diameters, and every
+    packing built from them, would otherwise depend on the machine type."""
+    import math
+
+    n, seed = 2000, 11
+    got = curve.sample(n, rng=seed)
+    g = np.random.default_rng(seed)
+    u_seg, u = g.random(n), g.random(n)
+    m = 3 if curve.interpolation == "linear" else 4
+    d = list(map(float, curve.sizes))
+    p = list(map(float, curve.passing))
+    seg = []
+    for a, b, p0, p1 in zip(d[:-1], d[1:], p[:-1], p[1:]):
+        c = (p1 - p0) / (b - a) if m == 3 else (p1 - p0) / math.log(b / a)
+        seg.append((a, b, c * (math.pow(a, 1 - m) - math.pow(b, 1 - m)) / (m - 1)))
+    cum = np.cumsum([w for _, _, w in seg])
+    k = np.minimum(np.searchsorted(cum / cum[-1], u_seg, side="right"), len(seg) - 1)
+    want = []
+    for ki, ui in zip(k.tolist(), u.tolist()):
+        lo, hi = math.pow(seg[ki][0], 1 - m), math.pow(seg[ki][1], 1 - m)
+        want.append(math.pow(lo - ui * (lo - hi), -1.0 / (m - 1)))
+    np.testing.assert_array_equal(got, np.array(want))

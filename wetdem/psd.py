@@ -89,8 +89,20 @@ class Monodisperse:
     cdf_by_number = cdf_by_mass
 
 
+def _libm(f, x):
+    """f (math.pow or math.log, one argument bound) elementwise through the C library.
+
+    NumPy dispatches float64 power and log to SIMD kernels picked by the CPU at run time
+    (AVX-512 ones where the CPU has them), whose last bits need not match the C library's;
+    the sampled diameters, and every packing built from them, would then depend on the
+    machine type. The C library's pow and log are the same code on every x86-64 glibc.
+    """
+    x = np.asarray(x, dtype=float)
+    return np.fromiter((f(float(t)) for t in x.ravel()), float, x.size).reshape(x.shape)
+
+
 def _as_power(k: int, d):
-    return np.asarray(d, dtype=float) ** (-k)
+    return _libm(lambda t: math.pow(t, -k), d)
 
 
 @dataclass(frozen=True)
@@ -128,7 +140,7 @@ class GradingCurve:
         if self.interpolation == "linear":
             c = dp / (b - a)
         else:
-            c = dp / np.log(b / a)
+            c = dp / _libm(math.log, b / a)
         m = self._m
         w = c * (_as_power(m - 1, a) - _as_power(m - 1, b)) / (m - 1)
         return a, b, c, w
@@ -193,7 +205,8 @@ class GradingCurve:
         u_seg, u = g.random(n), g.random(n)
         k = np.minimum(np.searchsorted(cum / cum[-1], u_seg, side="right"), len(a) - 1)
         lo, hi = _as_power(m - 1, a[k]), _as_power(m - 1, b[k])
-        return (lo - u * (lo - hi)) ** (-1.0 / (m - 1))
+        e = -1.0 / (m - 1)
+        return _libm(lambda t: math.pow(t, e), lo - u * (lo - hi))
 
 
 # ---------------------------------------------------------------------- builders
