@@ -23,7 +23,7 @@ struct HertzMindlin {
     const double fe = 4.0 / 3.0 * e_star * a * overlap;
     const double sn = 2.0 * e_star * a;
     double f = fe;
-    if (beta > 0) f += 1.8257418583505538 * beta * std::sqrt(sn * meff) * rate;  // 2 sqrt(5/6)
+    if (beta > 0) f += dashpot(overlap, r1, r2, meff) * rate;
     return {f > 0 ? f : 0.0, fe, sn};
   }
   // Dashpot coefficient c [N s/m] (force c x overlap rate, before the clamp at 0).

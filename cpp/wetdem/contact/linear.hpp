@@ -24,7 +24,7 @@ struct Linear {
     const double kn = kn_of(young, r1, r2);
     const double fe = kn * overlap;
     double f = fe;
-    if (beta > 0) f += 2.0 * beta * std::sqrt(meff * kn) * rate;
+    if (beta > 0) f += dashpot(overlap, r1, r2, meff) * rate;
     return {f > 0 ? f : 0.0, fe, kn};
   }
   // Dashpot coefficient c [N s/m] (force c x overlap rate, before the clamp at 0).
