@@ -7,6 +7,8 @@
 #include <cmath>
 #include <limits>
 
+#include "wetdem/fminmax.hpp"
+
 namespace wetdem::capillary {
 
 inline constexpr double kPi = 3.14159265358979323846;
@@ -46,7 +48,7 @@ struct BridgeMemo {
 template <class Cap>
 inline Bridge eval_memo(const Cap& cap, double r1, double r2, double gap, double control,
                         BridgeMemo& m) {
-  const double d = std::fmax(gap, 0.0);
+  const double d = fmax_num(gap, 0.0);
   if (!(m.r1 == r1 && m.r2 == r2 && m.control == control && m.d == d)) {
     const Bridge full = cap.eval(r1, r2, gap, control);
     m = BridgeMemo{
@@ -117,7 +119,7 @@ double brent_root(F&& f, double a, double b, double fa, double fb, double xtol, 
         q = -q;
       else
         p = -p;
-      if (2.0 * p < std::fmin(3.0 * m * q - std::fabs(tol * q), std::fabs(e * q))) {
+      if (2.0 * p < fmin_num(3.0 * m * q - std::fabs(tol * q), std::fabs(e * q))) {
         e = d;
         d = p / q;
       } else {

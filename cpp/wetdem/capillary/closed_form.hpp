@@ -14,6 +14,7 @@
 #include <limits>
 
 #include "wetdem/capillary/bridge.hpp"
+#include "wetdem/fminmax.hpp"
 
 namespace wetdem::capillary {
 
@@ -38,14 +39,14 @@ inline Bridge volume_bridge(double r1, double r2, double gap, double volume, dou
   Bridge br;
   br.rupture = rupture;
   if (!(gap <= rupture) || !(volume > 0.0)) return br;
-  const double R = derjaguin_radius(r1, r2), D = std::fmax(gap, 0.0);
+  const double R = derjaguin_radius(r1, r2), D = fmax_num(gap, 0.0);
   const double x2 = R * (std::sqrt(D * D + 2.0 * volume / (kPi * R)) - D);
   const double x = std::sqrt(x2);
   br.exists = true;
   br.force = force;
   br.volume = volume;
-  br.filling1 = std::asin(std::fmin(1.0, x / r1));
-  br.filling2 = std::asin(std::fmin(1.0, x / r2));
+  br.filling1 = std::asin(fmin_num(1.0, x / r1));
+  br.filling2 = std::asin(fmin_num(1.0, x / r2));
   br.wetted1 = cap_area(r1, br.filling1);
   br.wetted2 = cap_area(r2, br.filling2);
   br.neck = br.area_lg = br.nn11 = br.nn33 = std::numeric_limits<double>::quiet_NaN();
@@ -62,7 +63,7 @@ struct WillettSimple {
   }
   Bridge eval(double r1, double r2, double gap, double volume) const {
     const double R = derjaguin_radius(r1, r2);
-    const double sp = 0.5 * std::fmax(gap, 0.0) / std::sqrt(volume / R);
+    const double sp = 0.5 * fmax_num(gap, 0.0) / std::sqrt(volume / R);
     const double F = 2.0 * kPi * R * gamma * std::cos(theta) / (1.0 + 2.1 * sp + 10.0 * sp * sp);
     return volume_bridge(r1, r2, gap, volume, F, rupture_distance(r1, r2, volume));
   }
@@ -116,7 +117,7 @@ struct Rabinovich {
     return rupture_lian(theta, volume);
   }
   Bridge eval(double r1, double r2, double gap, double volume) const {
-    const double R = derjaguin_radius(r1, r2), D = std::fmax(gap, 0.0);
+    const double R = derjaguin_radius(r1, r2), D = fmax_num(gap, 0.0);
     double first, alpha2;
     if (D > 0.0) {
       const double x = 2.0 * volume / (kPi * R * D * D), sq = std::sqrt(1.0 + x);
@@ -144,14 +145,14 @@ struct Soulie {
     return rupture_lian(theta, volume);
   }
   Bridge eval(double r1, double r2, double gap, double volume) const {
-    const double Rb = std::fmax(r1, r2), lv = std::log(volume / (Rb * Rb * Rb));
+    const double Rb = fmax_num(r1, r2), lv = std::log(volume / (Rb * Rb * Rb));
     const double a = -1.1 * std::pow(volume / (Rb * Rb * Rb), -0.53);
     const double b = (-0.148 * lv - 0.96) * theta * theta - 0.0082 * lv + 0.48;
     const double c = 0.0018 * lv + 0.078;
     // far outside the fit (V/R2^3 < ~1e-19) c turns negative: the force never pushes
     // (a NaN from absurd input stays NaN, for the caller's check)
     const double raw =
-        kPi * gamma * std::sqrt(r1 * r2) * (c + std::exp(a * std::fmax(gap, 0.0) / Rb + b));
+        kPi * gamma * std::sqrt(r1 * r2) * (c + std::exp(a * fmax_num(gap, 0.0) / Rb + b));
     const double F = raw < 0.0 ? 0.0 : raw;
     return volume_bridge(r1, r2, gap, volume, F, rupture_distance(r1, r2, volume));
   }
@@ -167,10 +168,10 @@ struct Richefeu {
     return rupture_lian(theta, volume);
   }
   Bridge eval(double r1, double r2, double gap, double volume) const {
-    const double r = std::fmax(r1, r2) / std::fmin(r1, r2);
+    const double r = fmax_num(r1, r2) / fmin_num(r1, r2);
     const double lambda = c / std::sqrt(r) * std::sqrt(volume / derjaguin_radius(r1, r2));
     const double F = 2.0 * kPi * gamma * std::cos(theta) * std::sqrt(r1 * r2) *
-                     std::exp(-std::fmax(gap, 0.0) / lambda);
+                     std::exp(-fmax_num(gap, 0.0) / lambda);
     return volume_bridge(r1, r2, gap, volume, F, rupture_distance(r1, r2, volume));
   }
 };
@@ -187,7 +188,7 @@ struct ConstantForce {
     if (volume > 0.0) br = volume_bridge(r1, r2, -1.0, volume, f0, delta_max);
     br.exists = true;
     br.force = f0;
-    br.volume = std::fmax(volume, 0.0);
+    br.volume = fmax_num(volume, 0.0);
     br.rupture = delta_max;
     if (!(volume > 0.0))
       br.neck = br.area_lg = br.nn11 = br.nn33 = std::numeric_limits<double>::quiet_NaN();

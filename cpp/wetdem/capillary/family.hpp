@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "wetdem/capillary/bridge.hpp"
+#include "wetdem/fminmax.hpp"
 
 namespace wetdem::capillary {
 
@@ -60,8 +61,8 @@ bool family_scan(Family& fam, double theta, GapOf&& gap_of) {
     }
   }
   fam.fold_delta = (f1 > f2) ? x1 : x2;
-  fam.rupture = std::fmax(std::fmax(f1, f2), fam.gap[i]);
-  if (fam.gap[i] > std::fmax(f1, f2)) fam.fold_delta = fam.delta[i];
+  fam.rupture = fmax_num(fmax_num(f1, f2), fam.gap[i]);
+  if (fam.gap[i] > fmax_num(f1, f2)) fam.fold_delta = fam.delta[i];
   fam.ok = std::isfinite(fam.rupture) && fam.rupture > 0.0;
   return fam.ok;
 }

@@ -19,6 +19,7 @@
 
 #include "wetdem/capillary/bridge.hpp"
 #include "wetdem/capillary/young_laplace.hpp"
+#include "wetdem/fminmax.hpp"
 #include "wetdem/inline.hpp"
 
 namespace wetdem::capillary {
@@ -253,7 +254,7 @@ inline bool YLTableData::interpolate(double lu, double lr, double g, double& dru
   ur_stencil(lu, lr, i0, j0, wu, wr);
   drup = rupture_at(i0, j0, wu, wr);
   if (!(g <= drup)) return false;
-  const double eta = std::sqrt(std::fmax(0.0, 1.0 - g / drup));
+  const double eta = std::sqrt(fmax_num(0.0, 1.0 - g / drup));
   eta_stencil(eta, k0, we);
   float col[4 * M];
   column<M>(i0, j0, k0, wu, wr, col);
@@ -273,7 +274,7 @@ inline bool YoungLaplaceTable::lookup_bridge(double r1, double r2, double gap, d
     return false;
   }
   double drup;
-  const bool ok = table->interpolate<M>(std::log(u), std::log(r), std::fmax(gap, 0.0) / L, drup, v);
+  const bool ok = table->interpolate<M>(std::log(u), std::log(r), fmax_num(gap, 0.0) / L, drup, v);
   br.rupture = drup * L;
   if (ok) set_bridge(v, L, swapped, br);
   return true;
@@ -328,13 +329,13 @@ inline Bridge YoungLaplaceTable::eval_dem(double r1, double r2, double gap, doub
   if (!slot.inside) return YoungLaplace{gamma, table->theta()}.eval(r1, r2, gap, suction);
   Bridge br;
   const double L = 0.5 * (r1 + r2);
-  const double drup = slot.drup, g = std::fmax(gap, 0.0) / L;
+  const double drup = slot.drup, g = fmax_num(gap, 0.0) / L;
   br.rupture = slot.rupture;
   if (!(g <= drup)) return br;
   const bool swapped = r1 > r2;
   double* v = slot.v;
   if (!(g == slot.g)) {  // (a contact, g = 0, hits every step)
-    const double eta = std::sqrt(std::fmax(0.0, 1.0 - g / drup));
+    const double eta = std::sqrt(fmax_num(0.0, 1.0 - g / drup));
     int k0;
     double we[4];
     table->eta_stencil(eta, k0, we);
@@ -355,7 +356,7 @@ inline Bridge YoungLaplaceTable::eval_dem(double r1, double r2, double gap, doub
 
 inline double YoungLaplaceTable::rupture_distance(double r1, double r2, double suction) const {
   const double L = 0.5 * (r1 + r2);
-  const double u = suction * L / gamma, r = std::fmax(r1, r2) / std::fmin(r1, r2);
+  const double u = suction * L / gamma, r = fmax_num(r1, r2) / fmin_num(r1, r2);
   if (!table->in_domain(u, r))
     return YoungLaplace{gamma, table->theta()}.rupture_distance(r1, r2, suction);
   return table->rupture(std::log(u), std::log(r)) * L;

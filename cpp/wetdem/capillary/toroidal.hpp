@@ -21,6 +21,7 @@
 
 #include "wetdem/capillary/bridge.hpp"
 #include "wetdem/capillary/family.hpp"
+#include "wetdem/fminmax.hpp"
 
 namespace wetdem::capillary {
 
@@ -100,7 +101,7 @@ struct Toroidal {
     Bridge br;
     if (!(suction >= 0.0) || !family_scan(fam, theta, gof)) return br;
     br.rupture = fam.rupture * L;
-    const double g = std::fmax(gap, 0.0) / L;
+    const double g = fmax_num(gap, 0.0) / L;
     if (g > fam.rupture) return br;
     const double d = family_stable(fam, g, gof);
     if (!std::isfinite(d)) return br;

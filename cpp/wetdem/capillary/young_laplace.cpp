@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "wetdem/fminmax.hpp"
+
 namespace wetdem::capillary {
 namespace {
 
@@ -70,7 +72,7 @@ void gk15(const Integrand& fn, double lo, double hi, Segment& seg) {
     seg.val[q] = k[q] * h;
     // QUADPACK's estimate: the Kronrod result is far more accurate than |K - G|.
     const double e = std::fabs((k[q] - g[q]) * h), r = std::fabs(seg.val[q]) + 1e-300;
-    seg.err[q] = r * std::fmin(1.0, std::pow(200.0 * e / r, 1.5));
+    seg.err[q] = r * fmin_num(1.0, std::pow(200.0 * e / r, 1.5));
   }
 }
 
