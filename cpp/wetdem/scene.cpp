@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <limits>
@@ -21,6 +22,23 @@ constexpr double kApart = 1.0 + 1e-10;
 using Clock = std::chrono::steady_clock;
 inline double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// Cundall's damping term of one component: copysign(mag, -v) where v != 0, +0 where v = +-0
+// (mag = alpha |f| >= 0). The same bits as std::copysign and the select, in integer operations:
+// GCC compiled the select as a branch on the sign of a velocity (unpredictable) and the
+// copysign through an 8-byte store reloaded 16 bytes wide, which the core cannot forward (13 %
+// of the particle pass's samples at one instruction).
+WETDEM_INLINE inline double damping_term(double mag, double v) {
+  constexpr std::uint64_t kSign = std::uint64_t{1} << 63;
+  std::uint64_t mb, vb;
+  std::memcpy(&mb, &mag, sizeof mag);
+  std::memcpy(&vb, &v, sizeof v);
+  const std::uint64_t keep = -static_cast<std::uint64_t>((vb << 1) != 0);  // v != +-0 (NaN too)
+  const std::uint64_t r = ((mb & ~kSign) | (~vb & kSign)) & keep;
+  double out;
+  std::memcpy(&out, &r, sizeof r);
+  return out;
 }
 
 inline Vec3 wall_normal(int wall) {  // unit normal pointing from the wall into the box
@@ -554,14 +572,11 @@ void Scene::particle_pass(bool finish, double kick, bool start) {
       const Vec3 vi = load3(p.vel.data(), i), wi = load3(p.omega.data(), i);
       Vec3 fd = Vec3::Zero(), td = Vec3::Zero();  // damping force and torque
       if (alpha > 0) {
-        // -alpha |f| sign(v), 0 where v = 0; as copysign and a select (the same bits as the
-        // product with +-1), since the sign of a velocity component is a branch that the
-        // core cannot predict
+        // -alpha |f| sign(v), 0 where v = 0 (the same bits as the product with +-1), without
+        // a branch on the sign of a velocity component, which the core cannot predict
         for (int c = 0; c < 3; ++c) {
-          const double dfc = std::copysign(alpha * std::abs(f[c]), -vi[c]);
-          const double dtc = std::copysign(alpha * std::abs(t[c]), -wi[c]);
-          fd[c] = vi[c] != 0 ? dfc : 0.0;
-          td[c] = (rot && wi[c] != 0) ? dtc : 0.0;
+          fd[c] = damping_term(alpha * std::abs(f[c]), vi[c]);
+          td[c] = rot ? damping_term(alpha * std::abs(t[c]), wi[c]) : 0.0;
         }
         f += fd;
         t += td;
