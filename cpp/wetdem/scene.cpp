@@ -62,11 +62,7 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
   // the dashpots' answer to the cell's strain rate, for the servo (apply_control)
   const bool need_eta = need_stress && law.beta > 0;
   const Index np = pairs.size();
-  const double* x = p.pos.data();
-  const double* v = p.vel.data();
-  const double* w = p.omega.data();
-  const Mat3 h = cell.h, L = cell.L;
-  const bool per = periodic, rot = rotations;
+  const Mat3 L = cell.L;
   const double step = eval_dt_;  // 0 when re-evaluating a state: springs do not advance
   Mat3 sigma = Mat3::Zero();
   // Drying path: a pair apart and without a bridge needs the law only within its rupture
@@ -132,167 +128,192 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
     int contact[kChunk], apart[kChunk];  // survivors in contact (gap < 0), and apart
   };
 
-  // Stage 1: geometry and the cheap reject. Returns whether pair k goes on to the normals.
-  auto survive = [&](Index k, Chunk& c, int s) WETDEM_INLINE {
-    const Index a = pairs.a[k], b = pairs.b[k];
-    Vec3 d = load3(x, b) - load3(x, a);
-    if (per) {
-      d += h * Vec3(pairs.shift[3 * k], pairs.shift[3 * k + 1], pairs.shift[3 * k + 2]);
-    }
-    const double ra = p.radius[a], rb = p.radius[b];
-    const double dist2 = d.squaredNorm(), rsum = ra + rb;
-    // (written whether or not the pair survives: slot s is free until it does)
-    c.k[s] = k;
-    for (int q = 0; q < 3; ++q) c.d[s][q] = d[q];
-    c.dist2[s] = dist2;
-    c.ra[s] = ra;
-    c.rb[s] = rb;
-    // Cheap reject before the square root and the history: a pair neither touching nor
-    // bridged that stays apart has all its outputs at zero already (zeroed when it left
-    // contact or lost its bridge, or never set), and nothing in it changes this step. The
-    // margins keep the test conservative against the rounding of gap = |d| - ra - rb.
-    // (bitwise, not short-circuit: no branch to mispredict on a dry scene)
-    const bool held = (pairs.flags[k] & (kInContact | kBridge)) != 0;
-    const bool near = !(dist2 > kApart * rsum * rsum);
-    if constexpr (!kWet) {
-      return held | near;
-    } else {
-      if (held | near) return true;
-      if (!memo) return false;  // wetting path or volume control: bridges form only at contact
-      double rup;
-      if constexpr (kTable) {
-        capillary::TableSlot& sl = table_slots_[static_cast<size_t>(k)];
-        rup = (sl.r1 == ra && sl.r2 == rb) ? sl.rupture : cap.prepare(ra, rb, suction, sl);
-      } else {
-        double* rc = &rupture_[static_cast<size_t>(3 * k)];
-        if (rc[0] != ra || rc[1] != rb) {
-          rc[0] = ra;
-          rc[1] = rb;
-          rc[2] = cap.rupture_distance(ra, rb, suction);
-        }
-        rup = rc[2];
-      }
-      const double reach = rsum + (1.0 + 1e-6) * rup;
-      return !(dist2 > kApart * reach * reach);  // NaN or inf reach: evaluate
-    }
-  };
-
-  // Stage 3: the bridge of survivor s (wet scenes).
-  auto bridge = [&](Chunk& c, int s, Acc& acc) WETDEM_INLINE {
-    const Index k = c.k[s];
-    const double ra = c.ra[s], rb = c.rb[s], gap = c.gap[s];
-    const Vec3 n(c.n[s][0], c.n[s][1], c.n[s][2]);
-    // Capillary part: the bridge force along -n (attraction), evaluated for pairs that hold a
-    // bridge or may get one; a broken bridge or a contact waiting for liquid is an event.
-    double fcap = 0.0;
-    if constexpr (kWet) {
-      const bool had = pairs.flags[k] & kBridge;
-      if (by_suction) {
-        if (had || drying || gap < 0.0) {
-          capillary::Bridge br;
-          if constexpr (kTable)
-            br = cap.eval_dem(ra, rb, gap, suction, table_slots_[static_cast<size_t>(k)]);
-          else
-            br = capillary::eval_memo(cap, ra, rb, gap, suction, memos_[static_cast<size_t>(k)]);
-          if (br.exists) {
-            pairs.flags[k] |= kBridge;
-            fcap = br.force;
-            pairs.volume[k] = br.volume;
-            pairs.filling[2 * k] = br.filling1;
-            pairs.filling[2 * k + 1] = br.filling2;
-          } else {
-            pairs.flags[k] &= static_cast<std::uint8_t>(~kBridge);
-            pairs.volume[k] = 0.0;
-          }
-        }
-      } else if (had) {
-        const capillary::Bridge br =
-            capillary::eval_memo(cap, ra, rb, gap, pairs.volume[k], memos_[static_cast<size_t>(k)]);
-        if (br.exists) {
-          fcap = br.force;
-          pairs.filling[2 * k] = br.filling1;
-          pairs.filling[2 * k + 1] = br.filling2;
-        } else {  // rupture: the serial pass returns the liquid to the particles
-          pairs.flags[k] = static_cast<std::uint8_t>((pairs.flags[k] & ~kBridge) | kEvent);
-          acc[11] += 1;
-        }
-      } else if (gap < 0.0 && !(pairs.flags[k] & kInContact)) {
-        pairs.flags[k] |= kEvent;  // new contact: a bridge may form from free liquid
-        acc[11] += 1;
-      }
-      pairs.cap_force[k] = fcap;
-    }
-    c.fcap[s] = fcap;
-  };
-  // Outputs of survivor s, apart (gap >= 0): no contact force, the bridge's if any.
-  auto apart = [&](Chunk& c, int s) WETDEM_INLINE {
-    const Index k = c.k[s];
-    const double fcap = c.fcap[s];
-    const Vec3 n(c.n[s][0], c.n[s][1], c.n[s][2]);
-    pairs.flags[k] &= static_cast<std::uint8_t>(~kInContact);
-    pairs.fn[k] = 0.0;
-    const Vec3 f = -fcap * n;
-    PairOut& o = pairs.out[k];
-    for (int q = 0; q < 3; ++q) {
-      pairs.shear[3 * k + q] = 0.0;
-      o.force[q] = f[q];
-      o.couple[q] = 0.0;
-      c.f[s][q] = f[q];
-    }
-    c.stressed[s] = kWet && fcap != 0.0;
-  };
-
-  // Stage 4: the contacts of the chunk, as one batch (contact::evaluate): gather, evaluate
-  // (vectorised across contacts), scatter in pair order.
-  auto gather = [&](const Chunk& c, int s, contact::Batch& B, int j) WETDEM_INLINE {
-    const Index k = c.k[s];
-    const Index a = pairs.a[k], b = pairs.b[k];
-    for (int q = 0; q < 3; ++q) B.n[q][j] = c.n[s][q];
-    B.overlap[j] = -c.gap[s];
-    B.ra[j] = c.ra[s];
-    B.rb[j] = c.rb[s];
-    // (the reduced mass serves only the dashpot: no division without one)
-    if (law.beta > 0) {
-      const double ma = p.mass[a], mb = p.mass[b];
-      B.meff[j] = ma * mb / (ma + mb);
-    } else {
-      B.meff[j] = 0.0;
-    }
-    B.fcap[j] = c.fcap[s];
-    const Vec3 dv = load3(v, b) - load3(v, a);
-    const bool had = pairs.flags[k] & kInContact;
-    Vec3 ld = Vec3::Zero();
-    if (per) ld = L * Vec3(c.d[s][0], c.d[s][1], c.d[s][2]);
-    for (int q = 0; q < 3; ++q) {
-      B.dv[q][j] = dv[q];
-      B.wa[q][j] = w[3 * a + q];
-      B.wb[q][j] = w[3 * b + q];
-      B.ld[q][j] = ld[q];
-      B.fs[q][j] = had ? pairs.shear[3 * k + q] : 0.0;
-    }
-  };
-  auto scatter = [&](Chunk& c, int s, const contact::Batch& B, int j, Acc& acc) WETDEM_INLINE {
-    const Index k = c.k[s];
-    acc[10] += B.viscous[j];  // work of the viscous normal part
-    acc[9] += B.slip[j];      // work of sliding (+0 without slip: the same sum)
-    pairs.flags[k] |= kInContact;
-    pairs.fn[k] = B.fn[j];
-    PairOut& o = pairs.out[k];
-    for (int q = 0; q < 3; ++q) {
-      pairs.shear[3 * k + q] = B.fs[q][j];
-      o.force[q] = B.f[q][j];
-      o.couple[q] = B.cp[q][j];
-      c.f[s][q] = B.f[q][j];
-    }
-    o.arm[0] = B.arm_a[j];
-    o.arm[1] = B.arm_b[j];
-    c.stressed[s] = true;
-  };
-
   const bool sums = need_stress || need_power;
-  const Acc tot = block_sum_ranges<18>(np, [&](Index b0, Index b1, Acc& acc) {
+  const Acc tot = block_sum_ranges<18>(np, [&](Index b0, Index b1, Acc& block_acc) {
     Chunk c;
     contact::Batch B;
+    Acc acc = block_acc;  // (a local, for the same reason as the pointers below)
+    // The arrays through raw pointers held in this function's locals: the flag bytes stored
+    // here may alias any memory (a char type), so pointers read through the scene or the
+    // lambdas' captures were read again after every such store (two loads per array in the
+    // scatter); locals whose address does not escape need no reload.
+    const std::int32_t* const pa = pairs.a.data();
+    const std::int32_t* const pb = pairs.b.data();
+    const std::int8_t* const shift = pairs.shift.data();
+    std::uint8_t* const flags = pairs.flags.data();
+    double* const shear = pairs.shear.data();
+    double* const fn = pairs.fn.data();
+    PairOut* const out = pairs.out.data();
+    double* const cap_force = pairs.cap_force.data();
+    double* const volume = pairs.volume.data();
+    double* const filling = pairs.filling.data();
+    const double* const radius = p.radius.data();
+    const double* const mass = p.mass.data();
+    const double* const x = p.pos.data();
+    const double* const v = p.vel.data();
+    const double* const w = p.omega.data();
+    capillary::TableSlot* const slot_p = table_slots_.data();
+    double* const rupture_p = rupture_.data();
+    capillary::BridgeMemo* const memo_p = memos_.data();
+    const Mat3 h = cell.h, Lc = cell.L;
+    const bool per = periodic, rot = rotations, dashpot = law.beta > 0;
+
+    // Stage 1: geometry and the cheap reject. Returns whether pair k goes on to the normals.
+    auto survive = [&](Index k, Chunk& c, int s) WETDEM_INLINE {
+      const Index a = pa[k], b = pb[k];
+      Vec3 d = load3(x, b) - load3(x, a);
+      if (per) {
+        d += h * Vec3(shift[3 * k], shift[3 * k + 1], shift[3 * k + 2]);
+      }
+      const double ra = radius[a], rb = radius[b];
+      const double dist2 = d.squaredNorm(), rsum = ra + rb;
+      // (written whether or not the pair survives: slot s is free until it does)
+      c.k[s] = k;
+      for (int q = 0; q < 3; ++q) c.d[s][q] = d[q];
+      c.dist2[s] = dist2;
+      c.ra[s] = ra;
+      c.rb[s] = rb;
+      // Cheap reject before the square root and the history: a pair neither touching nor
+      // bridged that stays apart has all its outputs at zero already (zeroed when it left
+      // contact or lost its bridge, or never set), and nothing in it changes this step. The
+      // margins keep the test conservative against the rounding of gap = |d| - ra - rb.
+      // (bitwise, not short-circuit: no branch to mispredict on a dry scene)
+      const bool held = (flags[k] & (kInContact | kBridge)) != 0;
+      const bool near = !(dist2 > kApart * rsum * rsum);
+      if constexpr (!kWet) {
+        return held | near;
+      } else {
+        if (held | near) return true;
+        if (!memo) return false;  // wetting path or volume control: bridges form only at contact
+        double rup;
+        if constexpr (kTable) {
+          capillary::TableSlot& sl = slot_p[k];
+          rup = (sl.r1 == ra && sl.r2 == rb) ? sl.rupture : cap.prepare(ra, rb, suction, sl);
+        } else {
+          double* rc = &rupture_p[3 * k];
+          if (rc[0] != ra || rc[1] != rb) {
+            rc[0] = ra;
+            rc[1] = rb;
+            rc[2] = cap.rupture_distance(ra, rb, suction);
+          }
+          rup = rc[2];
+        }
+        const double reach = rsum + (1.0 + 1e-6) * rup;
+        return !(dist2 > kApart * reach * reach);  // NaN or inf reach: evaluate
+      }
+    };
+
+    // Stage 3: the bridge of survivor s (wet scenes).
+    auto bridge = [&](Chunk& c, int s, Acc& acc) WETDEM_INLINE {
+      const Index k = c.k[s];
+      const double ra = c.ra[s], rb = c.rb[s], gap = c.gap[s];
+      const Vec3 n(c.n[s][0], c.n[s][1], c.n[s][2]);
+      // Capillary part: the bridge force along -n (attraction), evaluated for pairs that hold a
+      // bridge or may get one; a broken bridge or a contact waiting for liquid is an event.
+      double fcap = 0.0;
+      if constexpr (kWet) {
+        const bool had = flags[k] & kBridge;
+        if (by_suction) {
+          if (had || drying || gap < 0.0) {
+            capillary::Bridge br;
+            if constexpr (kTable)
+              br = cap.eval_dem(ra, rb, gap, suction, slot_p[k]);
+            else
+              br = capillary::eval_memo(cap, ra, rb, gap, suction, memo_p[k]);
+            if (br.exists) {
+              flags[k] |= kBridge;
+              fcap = br.force;
+              volume[k] = br.volume;
+              filling[2 * k] = br.filling1;
+              filling[2 * k + 1] = br.filling2;
+            } else {
+              flags[k] &= static_cast<std::uint8_t>(~kBridge);
+              volume[k] = 0.0;
+            }
+          }
+        } else if (had) {
+          const capillary::Bridge br = capillary::eval_memo(cap, ra, rb, gap, volume[k], memo_p[k]);
+          if (br.exists) {
+            fcap = br.force;
+            filling[2 * k] = br.filling1;
+            filling[2 * k + 1] = br.filling2;
+          } else {  // rupture: the serial pass returns the liquid to the particles
+            flags[k] = static_cast<std::uint8_t>((flags[k] & ~kBridge) | kEvent);
+            acc[11] += 1;
+          }
+        } else if (gap < 0.0 && !(flags[k] & kInContact)) {
+          flags[k] |= kEvent;  // new contact: a bridge may form from free liquid
+          acc[11] += 1;
+        }
+        cap_force[k] = fcap;
+      }
+      c.fcap[s] = fcap;
+    };
+    // Outputs of survivor s, apart (gap >= 0): no contact force, the bridge's if any.
+    auto apart = [&](Chunk& c, int s) WETDEM_INLINE {
+      const Index k = c.k[s];
+      const double fcap = c.fcap[s];
+      const Vec3 n(c.n[s][0], c.n[s][1], c.n[s][2]);
+      flags[k] &= static_cast<std::uint8_t>(~kInContact);
+      fn[k] = 0.0;
+      const Vec3 f = -fcap * n;
+      PairOut& o = out[k];
+      for (int q = 0; q < 3; ++q) {
+        shear[3 * k + q] = 0.0;
+        o.force[q] = f[q];
+        o.couple[q] = 0.0;
+        c.f[s][q] = f[q];
+      }
+      c.stressed[s] = kWet && fcap != 0.0;
+    };
+
+    // Stage 4: the contacts of the chunk, as one batch (contact::evaluate): gather, evaluate
+    // (vectorised across contacts), scatter in pair order.
+    auto gather = [&](const Chunk& c, int s, contact::Batch& B, int j) WETDEM_INLINE {
+      const Index k = c.k[s];
+      const Index a = pa[k], b = pb[k];
+      for (int q = 0; q < 3; ++q) B.n[q][j] = c.n[s][q];
+      B.overlap[j] = -c.gap[s];
+      B.ra[j] = c.ra[s];
+      B.rb[j] = c.rb[s];
+      // (the reduced mass serves only the dashpot: no division without one)
+      if (dashpot) {
+        const double ma = mass[a], mb = mass[b];
+        B.meff[j] = ma * mb / (ma + mb);
+      } else {
+        B.meff[j] = 0.0;
+      }
+      B.fcap[j] = c.fcap[s];
+      const Vec3 dv = load3(v, b) - load3(v, a);
+      const bool had = flags[k] & kInContact;
+      Vec3 ld = Vec3::Zero();
+      if (per) ld = Lc * Vec3(c.d[s][0], c.d[s][1], c.d[s][2]);
+      for (int q = 0; q < 3; ++q) {
+        B.dv[q][j] = dv[q];
+        B.wa[q][j] = w[3 * a + q];
+        B.wb[q][j] = w[3 * b + q];
+        B.ld[q][j] = ld[q];
+        B.fs[q][j] = had ? shear[3 * k + q] : 0.0;
+      }
+    };
+    auto scatter = [&](Chunk& c, int s, const contact::Batch& B, int j, Acc& acc) WETDEM_INLINE {
+      const Index k = c.k[s];
+      acc[10] += B.viscous[j];  // work of the viscous normal part
+      acc[9] += B.slip[j];      // work of sliding (+0 without slip: the same sum)
+      flags[k] |= kInContact;
+      fn[k] = B.fn[j];
+      PairOut& o = out[k];
+      for (int q = 0; q < 3; ++q) {
+        shear[3 * k + q] = B.fs[q][j];
+        o.force[q] = B.f[q][j];
+        o.couple[q] = B.cp[q][j];
+        c.f[s][q] = B.f[q][j];
+      }
+      o.arm[0] = B.arm_a[j];
+      o.arm[1] = B.arm_b[j];
+      c.stressed[s] = true;
+    };
+
     for (Index k0 = b0; k0 < b1; k0 += kChunk) {
       const Index k1 = std::min(b1, k0 + kChunk);
       int ns = 0, nc = 0;
@@ -302,7 +323,7 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
         // forces 41.5 -> 37 ms per step at chunks of 32)
         if (slots) {
           for (Index k = k0 + kChunk; k < std::min(np, k1 + kChunk); ++k) {
-            const char* sl = reinterpret_cast<const char*>(&table_slots_[static_cast<size_t>(k)]);
+            const char* sl = reinterpret_cast<const char*>(&slot_p[k]);
             __builtin_prefetch(sl);
             __builtin_prefetch(sl + sizeof(capillary::TableSlot) - 1);
           }
@@ -352,8 +373,8 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
         // c times that along n (clamp at zero ignored: an upper bound)
         for (int j = 0; j < nc; ++j) {
           const int s = c.contact[j];
-          const Index a = pairs.a[c.k[s]], b = pairs.b[c.k[s]];
-          const double ma = p.mass[a], mb = p.mass[b];
+          const Index a = pa[c.k[s]], b = pb[c.k[s]];
+          const double ma = mass[a], mb = mass[b];
           const double cd = law.dashpot(-c.gap[s], c.ra[s], c.rb[s], ma * mb / (ma + mb));
           double u[3];
           for (int q = 0; q < 3; ++q) u[q] = c.d[s][q] * c.n[s][q];
@@ -366,6 +387,7 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
         }
       }
     }
+    block_acc = acc;
   });
   if constexpr (kWet) {
     if (tot[11] > 0) settle_bridge_events();
