@@ -116,7 +116,8 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
   // (a chunk's contacts fit one batch; wet chunks are shorter: the bridges' slots and the
   // law's tables crowd the L1 cache, and at 100 000 spheres 8 pairs ran 10-20 % faster than 32,
   // at 10 000 the same within the noise; dry, 32 is 8 % faster than 8 at 10 000)
-  constexpr int kChunk = kWet ? 8 : contact::kBatch;
+  constexpr int kChunk = kTable ? 16 : kWet ? 8 : contact::kBatch;
+  static_assert(kChunk <= capillary::TableBatch::kMax, "a chunk's bridges fit one batch");
   struct Chunk {
     Index k[kChunk];                     // surviving pairs of the chunk, in pair order
     double d[kChunk][3], dist2[kChunk];  // branch a -> b, its squared length
@@ -203,6 +204,19 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
       }
     };
 
+    // A suction-controlled bridge's outputs (or its absence); returns its force.
+    auto suction_bridge = [&](Index k, const capillary::Bridge& br) WETDEM_INLINE {
+      if (br.exists) {
+        flags[k] |= kBridge;
+        volume[k] = br.volume;
+        filling[2 * k] = br.filling1;
+        filling[2 * k + 1] = br.filling2;
+        return br.force;
+      }
+      flags[k] &= static_cast<std::uint8_t>(~kBridge);
+      volume[k] = 0.0;
+      return 0.0;
+    };
     // Stage 3: the bridge of survivor s (wet scenes).
     auto bridge = [&](Chunk& c, int s, Acc& acc) WETDEM_INLINE {
       const Index k = c.k[s];
@@ -220,16 +234,7 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
               br = cap.eval_dem(ra, rb, gap, suction, slot_p[k]);
             else
               br = capillary::eval_memo(cap, ra, rb, gap, suction, memo_p[k]);
-            if (br.exists) {
-              flags[k] |= kBridge;
-              fcap = br.force;
-              volume[k] = br.volume;
-              filling[2 * k] = br.filling1;
-              filling[2 * k + 1] = br.filling2;
-            } else {
-              flags[k] &= static_cast<std::uint8_t>(~kBridge);
-              volume[k] = 0.0;
-            }
+            fcap = suction_bridge(k, br);
           }
         } else if (had) {
           const capillary::Bridge br = capillary::eval_memo(cap, ra, rb, gap, volume[k], memo_p[k]);
@@ -248,6 +253,42 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
         cap_force[k] = fcap;
       }
       c.fcap[s] = fcap;
+    };
+    // Stage 3 of the table law under suction, for the whole chunk: the bridges that need the
+    // table are queued and evaluated together (capillary::TableBatch), each through the
+    // operations of cap.eval_dem() with its slot, so the same bits.
+    auto table_bridges = [&](Chunk& c, int ns) WETDEM_INLINE {
+      if constexpr (kTable) {
+        capillary::TableBatch tb;
+        int queued[kChunk];
+        int nq = 0;
+        for (int s = 0; s < ns; ++s) {
+          const Index k = c.k[s];
+          const double gap = c.gap[s];
+          double fcap = 0.0;
+          if ((flags[k] & kBridge) || drying || gap < 0.0) {
+            capillary::Bridge br;
+            if (cap.eval_dem_begin(c.ra[s], c.rb[s], gap, suction, slot_p[k], br, tb)) {
+              queued[nq++] = s;
+              continue;
+            }
+            fcap = suction_bridge(k, br);
+          }
+          cap_force[k] = fcap;
+          c.fcap[s] = fcap;
+        }
+        if (nq == 0) return;
+        cap.eval_dem_finish(tb, suction);
+        for (int j = 0; j < nq; ++j) {
+          const int s = queued[j];
+          const Index k = c.k[s];
+          capillary::Bridge br;
+          cap.slot_bridge(c.ra[s], c.rb[s], slot_p[k], br);
+          const double fcap = suction_bridge(k, br);
+          cap_force[k] = fcap;
+          c.fcap[s] = fcap;
+        }
+      }
     };
     // Outputs of survivor s, apart (gap >= 0): no contact force, the bridge's if any.
     auto apart = [&](Chunk& c, int s) WETDEM_INLINE {
@@ -337,12 +378,18 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
         const Vec3 n = Vec3(c.d[s][0], c.d[s][1], c.d[s][2]) / dist;
         for (int q = 0; q < 3; ++q) c.n[s][q] = n[q];
       }
+      if constexpr (kTable) {
+        if (slots) table_bridges(c, ns);
+      }
       int na = 0;
       for (int s = 0; s < ns; ++s) {
-        if constexpr (kWet)
+        if constexpr (kTable) {
+          if (!slots) bridge(c, s, acc);
+        } else if constexpr (kWet) {
           bridge(c, s, acc);
-        else
+        } else {
           c.fcap[s] = 0.0;
+        }
         // (sorted into contacts and pairs apart without a branch)
         const bool touch = c.gap[s] < 0.0;
         c.contact[nc] = s;

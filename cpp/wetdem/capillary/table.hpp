@@ -24,40 +24,43 @@
 
 namespace wetdem::capillary {
 
-// out[i] = exp(in[i]) for |in| < 700, ~2 ulp, written so that the loop vectorises with plain
-// SSE2 (std::exp does not vectorise without -ffast-math): x = n ln2 + r, |r| <= ln2/2, degree-12
+// exp(x) for |x| < 700, ~2 ulp, written so that a loop over it vectorises with plain SSE2
+// (std::exp does not vectorise without -ffast-math): x = n ln2 + r, |r| <= ln2/2, degree-12
 // Taylor polynomial in r, 2^n assembled from the integer bits of the rounding shift.
-template <int N>
-inline void exp_fast(const double* in, double* out) {
+WETDEM_INLINE inline double exp_poly(double x) {
   constexpr double kLog2e = 1.4426950408889634, kLn2Hi = 6.93147180369123816490e-01,
                    kLn2Lo = 1.90821492927058770002e-10;
   constexpr double kShift = 6755399441055744.0;  // 1.5 * 2^52: t - kShift = round(x log2 e)
   std::int64_t shift_bits;
   std::memcpy(&shift_bits, &kShift, sizeof kShift);
-  for (int i = 0; i < N; ++i) {
-    const double t = in[i] * kLog2e + kShift;
-    const double n = t - kShift;
-    const double r = (in[i] - n * kLn2Hi) - n * kLn2Lo;
-    double p = 1.0 / 479001600.0;
-    p = p * r + 1.0 / 39916800.0;
-    p = p * r + 1.0 / 3628800.0;
-    p = p * r + 1.0 / 362880.0;
-    p = p * r + 1.0 / 40320.0;
-    p = p * r + 1.0 / 5040.0;
-    p = p * r + 1.0 / 720.0;
-    p = p * r + 1.0 / 120.0;
-    p = p * r + 1.0 / 24.0;
-    p = p * r + 1.0 / 6.0;
-    p = p * r + 0.5;
-    p = p * r + 1.0;
-    p = p * r + 1.0;
-    std::int64_t tb;
-    std::memcpy(&tb, &t, sizeof t);
-    const std::int64_t sb = (tb - shift_bits + 1023) << 52;
-    double scale;
-    std::memcpy(&scale, &sb, sizeof scale);
-    out[i] = p * scale;
-  }
+  const double t = x * kLog2e + kShift;
+  const double n = t - kShift;
+  const double r = (x - n * kLn2Hi) - n * kLn2Lo;
+  double p = 1.0 / 479001600.0;
+  p = p * r + 1.0 / 39916800.0;
+  p = p * r + 1.0 / 3628800.0;
+  p = p * r + 1.0 / 362880.0;
+  p = p * r + 1.0 / 40320.0;
+  p = p * r + 1.0 / 5040.0;
+  p = p * r + 1.0 / 720.0;
+  p = p * r + 1.0 / 120.0;
+  p = p * r + 1.0 / 24.0;
+  p = p * r + 1.0 / 6.0;
+  p = p * r + 0.5;
+  p = p * r + 1.0;
+  p = p * r + 1.0;
+  std::int64_t tb;
+  std::memcpy(&tb, &t, sizeof t);
+  const std::int64_t sb = (tb - shift_bits + 1023) << 52;
+  double scale;
+  std::memcpy(&scale, &sb, sizeof scale);
+  return p * scale;
+}
+
+// out[i] = exp_poly(in[i]), i < N.
+template <int N>
+inline void exp_fast(const double* in, double* out) {
+  for (int i = 0; i < N; ++i) out[i] = exp_poly(in[i]);
 }
 
 class YLTableData {
@@ -110,6 +113,9 @@ class YLTableData {
   void column(int i0, int j0, int k0, const double wu[4], const double wr[4], float col[]) const;
   template <int M>
   static void contract(const float col[], const double we[4], double out[]);
+  // contract() before its exponentials: the M interpolated logarithms
+  template <int M>
+  static void contract_logs(const float col[], const double we[4], double res[]);
 
   // 4-point Lagrange stencil on a uniform grid of n nodes; x in index units.
   // (kept inline in the DEM loop: GCC put it out of line there, 3.9 % of a wet step in calls)
@@ -153,6 +159,18 @@ struct TableSlot {
   double v[4] = {};  // force, volume, filling angles (small sphere, large sphere) in L units
 };
 
+// The bridges of a chunk of the DEM loop that need the table, evaluated stage by stage
+// (YoungLaplaceTable::eval_dem_begin queues one, eval_dem_finish evaluates all queued).
+// One bridge alone is a chain of dependent steps (two divisions, a square root, a third
+// division and the stencil's, the contraction, four exponentials) that the core waits on;
+// a stage over the queued bridges has independent iterations that overlap.
+struct TableBatch {
+  static constexpr int kMax = 32;
+  int m = 0;              // bridges queued
+  TableSlot* slot[kMax];  // each one's slot, where its values go
+  double r1[kMax], r2[kMax], g[kMax];
+};
+
 // Evaluator: interpolates the table of its contact angle; outside the table's (u, r) domain it
 // falls back to the exact solver (slow, but never wrong). Thread-safe, no allocation.
 struct YoungLaplaceTable {
@@ -166,6 +184,18 @@ struct YoungLaplaceTable {
   // The same bits as eval_dem(), reusing what `slot` holds for these radii: on a hit, one
   // square root, the eta stencil, a 4 x 4 contraction and 4 exponentials.
   Bridge eval_dem(double r1, double r2, double gap, double suction, TableSlot& slot) const;
+  // The same in two parts, for a batch of bridges. eval_dem_begin: true when the bridge is
+  // queued in `tb` (after eval_dem_finish(tb, suction), slot_bridge() gives it); false when
+  // `br` is final (apart past the rupture gap, the slot's last bridge again, or outside the
+  // table's domain). At most TableBatch::kMax bridges between finishes.
+  bool eval_dem_begin(double r1, double r2, double gap, double suction, TableSlot& slot, Bridge& br,
+                      TableBatch& tb) const;
+  void eval_dem_finish(TableBatch& tb, double suction) const;
+  // The bridge that a slot holds for these radii (its last one, or the one just finished).
+  void slot_bridge(double r1, double r2, const TableSlot& slot, Bridge& br) const {
+    br.rupture = slot.rupture;
+    set_bridge(slot.v, 0.5 * (r1 + r2), r1 > r2, br);
+  }
   // Fills slot for these radii (domain, rupture gap; no column yet) and returns the rupture
   // distance [m] (the bits of rupture_distance() inside the domain, which this then is).
   double prepare(double r1, double r2, double suction, TableSlot& slot) const;
@@ -229,10 +259,15 @@ inline void YLTableData::column(int i0, int j0, int k0, const double wu[4], cons
 }
 
 template <int M>
-inline void YLTableData::contract(const float col[], const double we[4], double out[]) {
-  double res[M];
+inline void YLTableData::contract_logs(const float col[], const double we[4], double res[]) {
   for (int q = 0; q < M; ++q)
     res[q] = we[0] * col[q] + we[1] * col[M + q] + we[2] * col[2 * M + q] + we[3] * col[3 * M + q];
+}
+
+template <int M>
+inline void YLTableData::contract(const float col[], const double we[4], double out[]) {
+  double res[M];
+  contract_logs<M>(col, we, res);
   exp_fast<M>(res, out);
 }
 
@@ -323,34 +358,68 @@ inline double YoungLaplaceTable::prepare(double r1, double r2, double suction,
   return slot.rupture;
 }
 
-inline Bridge YoungLaplaceTable::eval_dem(double r1, double r2, double gap, double suction,
-                                          TableSlot& slot) const {
+inline bool YoungLaplaceTable::eval_dem_begin(double r1, double r2, double gap, double suction,
+                                              TableSlot& slot, Bridge& br, TableBatch& tb) const {
   if (!(slot.r1 == r1 && slot.r2 == r2)) prepare(r1, r2, suction, slot);
-  if (!slot.inside) return YoungLaplace{gamma, table->theta()}.eval(r1, r2, gap, suction);
-  Bridge br;
+  if (!slot.inside) {
+    br = YoungLaplace{gamma, table->theta()}.eval(r1, r2, gap, suction);
+    return false;
+  }
   const double L = 0.5 * (r1 + r2);
-  const double drup = slot.drup, g = fmax_num(gap, 0.0) / L;
+  const double g = fmax_num(gap, 0.0) / L;
   br.rupture = slot.rupture;
-  if (!(g <= drup)) return br;
-  const bool swapped = r1 > r2;
-  double* v = slot.v;
-  if (!(g == slot.g)) {  // (a contact, g = 0, hits every step)
-    const double eta = std::sqrt(fmax_num(0.0, 1.0 - g / drup));
-    int k0;
-    double we[4];
-    table->eta_stencil(eta, k0, we);
-    if (k0 != slot.k0) {  // entered another eta cell: re-weight its column (rare, quasi-static)
-      const double rs = swapped ? r2 : r1, rl = swapped ? r1 : r2;
+  if (!(g <= slot.drup)) return false;
+  if (g == slot.g) {  // (a contact, g = 0, hits every step)
+    set_bridge(slot.v, L, r1 > r2, br);
+    return false;
+  }
+  const int i = tb.m++;
+  tb.slot[i] = &slot;
+  tb.r1[i] = r1;
+  tb.r2[i] = r2;
+  tb.g[i] = g;
+  return true;
+}
+
+inline void YoungLaplaceTable::eval_dem_finish(TableBatch& tb, double suction) const {
+  constexpr int kMax = TableBatch::kMax;
+  const int m = tb.m;
+  int k0[kMax];
+  double we[kMax][4], logs[4 * kMax], v[4 * kMax];
+  for (int i = 0; i < m; ++i) {
+    const double eta = std::sqrt(fmax_num(0.0, 1.0 - tb.g[i] / tb.slot[i]->drup));
+    table->eta_stencil(eta, k0[i], we[i]);
+  }
+  for (int i = 0; i < m; ++i) {
+    TableSlot& slot = *tb.slot[i];
+    if (k0[i] != slot.k0) {  // entered another eta cell: re-weight its column (rare)
+      const double r1 = tb.r1[i], r2 = tb.r2[i], L = 0.5 * (r1 + r2);
+      const double rs = r1 > r2 ? r2 : r1, rl = r1 > r2 ? r1 : r2;
       int i0, j0;
       double wu[4], wr[4];
       table->ur_stencil(std::log(suction * L / gamma), std::log(rl / rs), i0, j0, wu, wr);
-      table->column<4>(i0, j0, k0, wu, wr, slot.col);
-      slot.k0 = k0;
+      table->column<4>(i0, j0, k0[i], wu, wr, slot.col);
+      slot.k0 = k0[i];
     }
-    YLTableData::contract<4>(slot.col, we, v);
-    slot.g = g;
+    YLTableData::contract_logs<4>(slot.col, we[i], &logs[4 * i]);
   }
-  set_bridge(v, L, swapped, br);
+  for (int j = 0; j < 4 * m; ++j) v[j] = exp_poly(logs[j]);
+  for (int i = 0; i < m; ++i) {
+    TableSlot& slot = *tb.slot[i];
+    for (int q = 0; q < 4; ++q) slot.v[q] = v[4 * i + q];
+    slot.g = tb.g[i];
+  }
+  tb.m = 0;
+}
+
+inline Bridge YoungLaplaceTable::eval_dem(double r1, double r2, double gap, double suction,
+                                          TableSlot& slot) const {
+  Bridge br;
+  TableBatch tb;
+  if (eval_dem_begin(r1, r2, gap, suction, slot, br, tb)) {
+    eval_dem_finish(tb, suction);
+    slot_bridge(r1, r2, slot, br);
+  }
   return br;
 }
 
