@@ -115,7 +115,10 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
   using Acc = std::array<double, 18>;
   // (a chunk's contacts fit one batch; wet chunks are shorter: the bridges' slots and the
   // law's tables crowd the L1 cache, and at 100 000 spheres 8 pairs ran 10-20 % faster than 32,
-  // at 10 000 the same within the noise; dry, 32 is 8 % faster than 8 at 10 000)
+  // at 10 000 the same within the noise; dry, 32 is 8 % faster than 8 at 10 000. The table
+  // law's bridges are evaluated a chunk at a time (table_bridges), which longer chunks favour:
+  // at 10 000, 16 and 32 pairs ran 5-10 % faster than 8; at 100 000, 16 the same as 8, 32 7 %
+  // slower.)
   constexpr int kChunk = kTable ? 16 : kWet ? 8 : contact::kBatch;
   static_assert(kChunk <= capillary::TableBatch::kMax, "a chunk's bridges fit one batch");
   struct Chunk {
