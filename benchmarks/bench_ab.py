@@ -1,0 +1,112 @@
+"""Interleaved A/B timing of two or more builds of wetdem on one kernel scene.
+
+The machines here are shared VMs whose speed drifts by 10-40 % within minutes; a figure from
+one build's run and another from the other build's run an hour apart compare the VM, not the
+code. This runs the builds in turn, round after round (A, B, A, B, ...), each in a fresh
+interpreter on the same cached packing, and prints for each build the minimum and the median
+time per step over all its timed segments, total and split (forces, integration) by the
+kernel's own timers. The minimum is the least disturbed figure; read the ratio of two builds'
+minima and of their medians, both from the same invocation.
+
+Each build is a directory that holds a ``wetdem`` package (put first on ``PYTHONPATH``), for
+instance one made from a CMake build of a commit::
+
+    mkdir -p /tmp/build_a && cp -r wetdem /tmp/build_a/
+    cp /tmp/cmake_a/_core*.so /tmp/build_a/wetdem/
+
+Usage::
+
+    python benchmarks/bench_ab.py --scene dry10k --rounds 5 /tmp/build_a /tmp/build_b
+
+The scenes are those of ``bench_kernel.py`` (``dry10k``, ``wet10k``, ``dry100k``, ...); the
+first build that runs a scene builds its packing cache if it is missing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+
+# One build's run: warm up, then `segments` timed runs of `steps` steps on one thread count;
+# prints one JSON line with the times per step [us].
+CHILD = """
+import json, sys, time
+import numpy as np
+sys.path.insert(0, {here!r})
+import bench_kernel as bk, wetdem as wd
+s = bk.prepare({scene!r}, log=lambda *a: None)
+s._core.run(200)
+s._core.timing = True
+out = {{"file": wd.__file__, "total": [], "forces": [], "integration": []}}
+with wd.num_threads({threads}):
+    for _ in range({segments}):
+        t0 = np.array(s._core.timers)
+        t = time.perf_counter()
+        s._core.run({steps})
+        t = time.perf_counter() - t
+        dt = (np.array(s._core.timers) - t0) / {steps} * 1e6
+        out["total"].append(t / {steps} * 1e6)
+        out["forces"].append(float(dt[1]))
+        out["integration"].append(float(dt[2]))
+if s._core.error:
+    raise RuntimeError(s._core.error)
+print(json.dumps(out))
+"""
+
+
+def run_once(build, scene, steps, segments, threads):
+    code = CHILD.format(here=str(HERE), scene=scene, steps=steps, segments=segments,
+                        threads=threads)  # fmt: skip
+    env = dict(os.environ, PYTHONPATH=str(build))
+    # (from a neutral directory, so that neither the source tree nor an editable install of
+    # another build is imported)
+    res = subprocess.run([sys.executable, "-c", code], cwd="/", env=env, capture_output=True,
+                         text=True)  # fmt: skip
+    if res.returncode != 0:
+        raise RuntimeError(f"build {build}: {res.stderr.strip().splitlines()[-1:]}")
+    out = json.loads(res.stdout.strip().splitlines()[-1])
+    if not out["file"].startswith(str(Path(build).resolve())):
+        raise RuntimeError(f"build {build}: imported wetdem from {out['file']} instead")
+    return out
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("builds", nargs="+", help="directories that each hold a wetdem package")
+    ap.add_argument("--scene", default="dry10k")
+    ap.add_argument("--steps", type=int, default=200, help="steps per timed segment")
+    ap.add_argument("--segments", type=int, default=5, help="timed segments per run")
+    ap.add_argument("--rounds", type=int, default=5, help="runs of each build, interleaved")
+    ap.add_argument("--threads", type=int, default=1)
+    a = ap.parse_args(argv)
+    if len(a.builds) < 2:
+        ap.error("give at least two builds to compare")
+    times = {b: {"total": [], "forces": [], "integration": []} for b in a.builds}
+    print(f"# {a.scene}, {a.threads} thread(s), {a.rounds} rounds x {a.segments} segments x "
+          f"{a.steps} steps, load {os.getloadavg()[0]:.2f}")  # fmt: skip
+    for r in range(a.rounds):
+        for b in a.builds:
+            out = run_once(b, a.scene, a.steps, a.segments, a.threads)
+            for k in times[b]:
+                times[b][k] += out[k]
+            print(f"  round {r}: {b}: median {statistics.median(out['total']):.0f} us/step",
+                  flush=True)  # fmt: skip
+    ref = a.builds[0]
+    print("build: min / median us per step (total; forces; integration); ratio to the first")
+    for b in a.builds:
+        t = times[b]
+        cols = "; ".join(f"{min(t[k]):.0f} / {statistics.median(t[k]):.0f}" for k in t)
+        rmin = min(times[ref]["total"]) / min(t["total"])
+        rmed = statistics.median(times[ref]["total"]) / statistics.median(t["total"])
+        print(f"  {b}: {cols}; speed vs first: x{rmin:.3f} (min), x{rmed:.3f} (median)")
+
+
+if __name__ == "__main__":
+    main()
