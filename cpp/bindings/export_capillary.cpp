@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -15,6 +16,7 @@
 #include "wetdem/capillary/table.hpp"
 #include "wetdem/capillary/toroidal.hpp"
 #include "wetdem/capillary/young_laplace.hpp"
+#include "wetdem/fminmax.hpp"
 
 namespace py = pybind11;
 using namespace wetdem::capillary;
@@ -268,6 +270,17 @@ void export_capillary(py::module_& m) {
         return d;
       },
       "Fold (rupture) of the family and the stable/unstable filling angles at a gap.");
+  m.def(
+      "fminmax",
+      [](double x, double y) {
+        // the C library's own functions, called through pointers: GCC swaps the arguments of
+        // a std::fmax call where it likes (C leaves the sign of fmax(-0, +0) open)
+        double (*volatile c_fmax)(double, double) = &::fmax;
+        double (*volatile c_fmin)(double, double) = &::fmin;
+        return py::make_tuple(fmax_num(x, y), c_fmax(x, y), fmin_num(x, y), c_fmin(x, y));
+      },
+      "The laws' inline fmax and fmin of (x, y) beside the C library's: (fmax_num, fmax, "
+      "fmin_num, fmin), for the test that they agree bit for bit.");
 }
 
 }  // namespace wetdem::bindings
