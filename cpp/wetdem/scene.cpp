@@ -362,14 +362,16 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
       const Index k1 = std::min(b1, k0 + kChunk);
       int ns = 0, nc = 0;
       if constexpr (kTable) {
-        // (a slot is 2-3 cache lines that a large scene holds in memory, read by the reject
-        // and the bridge stages: fetch the next chunk's while this one is evaluated; 100k wet
-        // forces 41.5 -> 37 ms per step at chunks of 32)
+        // (a slot is 3 cache lines that a large scene holds in memory, read by the reject and
+        // the bridge stages: fetch the next chunk's while this one is evaluated; 100k wet
+        // forces 41.5 -> 37 ms per step at chunks of 32. Every line: 144 bytes always span
+        // three, and the middle one holds the last gap or the rupture gap)
         if (slots) {
           for (Index k = k0 + kChunk; k < std::min(np, k1 + kChunk); ++k) {
             const char* sl = reinterpret_cast<const char*>(&slot_p[k]);
-            __builtin_prefetch(sl);
-            __builtin_prefetch(sl + sizeof(capillary::TableSlot) - 1);
+            constexpr int kSize = sizeof(capillary::TableSlot);
+            for (int off = 0; off < kSize; off += 64) __builtin_prefetch(sl + off);
+            __builtin_prefetch(sl + kSize - 1);
           }
         }
       }
