@@ -74,7 +74,8 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
   // contraction, not a tricubic blend, in steps where it stays in its cell.
   constexpr bool kTable = std::is_same_v<Cap, capillary::YoungLaplaceTable>;
   const bool memo = kWet && by_suction && drying;
-  const bool slots = kTable && by_suction;
+  const bool slots = kTable && by_suction;  // (always, for the table law: a suction law)
+  if (kTable && !slots) throw std::logic_error("pair_forces: the table law without suction");
   // Every other law keeps the pair's last bridge (capillary::BridgeMemo): a contact, or a
   // volume-controlled bridge whose gap does not change, costs a comparison, not a law.
   // All three are keyed per slot by the radii (and the memo by control and gap), and reset
@@ -232,11 +233,7 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
         const bool had = flags[k] & kBridge;
         if (by_suction) {
           if (had || drying || gap < 0.0) {
-            capillary::Bridge br;
-            if constexpr (kTable)
-              br = cap.eval_dem(ra, rb, gap, suction, slot_p[k]);
-            else
-              br = capillary::eval_memo(cap, ra, rb, gap, suction, memo_p[k]);
+            const capillary::Bridge br = capillary::eval_memo(cap, ra, rb, gap, suction, memo_p[k]);
             fcap = suction_bridge(k, br);
           }
         } else if (had) {
@@ -259,7 +256,7 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
     };
     // Stage 3 of the table law under suction, for the whole chunk: the bridges that need the
     // table are queued and evaluated together (capillary::TableBatch), each through the
-    // operations of cap.eval_dem() with its slot, so the same bits.
+    // operations of cap.eval_dem(), so the same bits (tests/test_bridge_memos.py).
     auto table_bridges = [&](Chunk& c, int ns) WETDEM_INLINE {
       if constexpr (kTable) {
         capillary::TableBatch tb;
@@ -383,18 +380,13 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
         const Vec3 n = Vec3(c.d[s][0], c.d[s][1], c.d[s][2]) / dist;
         for (int q = 0; q < 3; ++q) c.n[s][q] = n[q];
       }
-      if constexpr (kTable) {
-        if (slots) table_bridges(c, ns);
-      }
+      if constexpr (kTable) table_bridges(c, ns);
       int na = 0;
       for (int s = 0; s < ns; ++s) {
-        if constexpr (kTable) {
-          if (!slots) bridge(c, s, acc);
-        } else if constexpr (kWet) {
-          bridge(c, s, acc);
-        } else {
+        if constexpr (!kWet)
           c.fcap[s] = 0.0;
-        }
+        else if constexpr (!kTable)  // (the table law's bridges: table_bridges, above)
+          bridge(c, s, acc);
         // (sorted into contacts and pairs apart without a branch)
         const bool touch = c.gap[s] < 0.0;
         c.contact[nc] = s;

@@ -181,10 +181,9 @@ struct YoungLaplaceTable {
   // What the DEM loop stores (exists, force, volume, filling angles, rupture): the same bits as
   // eval() for these fields, without the neck, areas and fabric terms (half the blend, no sin).
   Bridge eval_dem(double r1, double r2, double gap, double suction) const;
-  // The same bits as eval_dem(), reusing what `slot` holds for these radii: on a hit, one
-  // square root, the eta stencil, a 4 x 4 contraction and 4 exponentials.
-  Bridge eval_dem(double r1, double r2, double gap, double suction, TableSlot& slot) const;
-  // The same in two parts, for a batch of bridges. eval_dem_begin: true when the bridge is
+  // The same bits as eval_dem(), reusing what `slot` holds for these radii (on a hit, one
+  // square root, the eta stencil, a 4 x 4 contraction and 4 exponentials), in two parts for a
+  // batch of bridges (the DEM loop's chunk). eval_dem_begin: true when the bridge is
   // queued in `tb` (after eval_dem_finish(tb, suction), slot_bridge() gives it); false when
   // `br` is final (apart past the rupture gap, the slot's last bridge again, or outside the
   // table's domain). At most TableBatch::kMax bridges between finishes.
@@ -410,17 +409,6 @@ inline void YoungLaplaceTable::eval_dem_finish(TableBatch& tb, double suction) c
     slot.g = tb.g[i];
   }
   tb.m = 0;
-}
-
-inline Bridge YoungLaplaceTable::eval_dem(double r1, double r2, double gap, double suction,
-                                          TableSlot& slot) const {
-  Bridge br;
-  TableBatch tb;
-  if (eval_dem_begin(r1, r2, gap, suction, slot, br, tb)) {
-    eval_dem_finish(tb, suction);
-    slot_bridge(r1, r2, slot, br);
-  }
-  return br;
 }
 
 inline double YoungLaplaceTable::rupture_distance(double r1, double r2, double suction) const {
