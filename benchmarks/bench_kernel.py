@@ -253,6 +253,11 @@ def time_scene(name, steps, repeats, log=print):
         "cpu1": statistics.median(cpu[1]),
         "cpu2": statistics.median(cpu[2]),
         "psps1_cpu": n * steps / statistics.median(cpu[1]),
+        # the least disturbed repeat of each thread count (a shared VM only ever slows a run)
+        "psps1_min": n * steps / min(times[1]),
+        "psps2_per_core_min": n * steps / min(times[2]) / 2,
+        "speedup_min": min(times[1]) / min(times[2]),
+        "ns_particle_min": min(times[1]) / steps / n * 1e9,
     }
     return r
 
@@ -267,6 +272,9 @@ def report(r):
         f"  2 threads: {r['psps2_per_core'] / 1e6:.2f} M particle-steps/s per core; speed-up "
         f"1 -> 2: {r['speedup']:.2f} (paired: median {statistics.median(r['speedups']):.2f}, "
         f"range {min(r['speedups']):.2f}-{max(r['speedups']):.2f})\n"
+        f"  fastest repeats: {r['psps1_min'] / 1e6:.2f} M (1 thread), "
+        f"{r['psps2_per_core_min'] / 1e6:.2f} M per core (2 threads), speed-up "
+        f"{r['speedup_min']:.2f}\n"
         f"  per {inter}: {r['ns_interaction']:.1f} ns; per candidate pair: {r['ns_pair']:.1f} ns"
         f" (1 thread)\n"
         f"  pairs {r['pairs'] / r['n']:.2f}/particle, contacts {2 * r['contacts'] / r['n']:.2f}"
@@ -353,7 +361,11 @@ def main():
         for kind in ("dry", "wet"):
             if f"{kind}10k" in by and f"{kind}100k" in by:
                 c = by[f"{kind}100k"]["ns_particle"] / by[f"{kind}10k"]["ns_particle"]
-                print(f"{kind}: cost per particle-step 100k / 10k (1 thread) = {c:.2f}")
+                cm = by[f"{kind}100k"]["ns_particle_min"] / by[f"{kind}10k"]["ns_particle_min"]
+                print(
+                    f"{kind}: cost per particle-step 100k / 10k (1 thread) = {c:.2f} "
+                    f"(medians), {cm:.2f} (fastest repeats)"
+                )
     if a.json:
         with open(a.json, "a") as f:
             for r in results:
