@@ -25,7 +25,10 @@ DRAINAGE = [20e3, 30e3]  # B-C
 REIMBIBITION = [20e3, 10e3]  # C-D
 PROBE_SUCTION = 5e3  # type B: suction increment from D [Pa] (drying: contact stress rises)
 D_MIN, D_MAX = 80e-6, 120e-6  # diameters [m], uniform by mass (s R / gamma = 7-21)
-SEED = 1
+SEED = 1  # the sample whose state D is probed and plotted
+# the cycle is run on these samples too: whether one small sample re-collapses on the second
+# imbibition is a matter of its realisation (see the checks), so the checks count samples
+SEEDS = [1, 2, 3, 4, 5, 6, 7]
 # seed 001's bridges form at contacts only, whatever the direction of the suction change:
 # "keep" the wetting creation rule. ("auto" would switch to seed 003's drying rule on
 # drainage, bridges wherever one can: on a 150-sphere loose sample that made the drainage
@@ -39,7 +42,8 @@ FIGURE = None if FAST else "figures/06_wetting_drying_cycles.png"
 # every stage is run to equilibrium (unbalanced force ratio below 1e-4 and boundary stress
 # within 0.05 % for the probes), so the strain is not servo noise. 1000 spheres give about
 # 2500 contacts for the dUn* histograms; a finer histogram shape (seed 001's two peaks)
-# would need the seed's size.
+# would need the seed's size. The cycle is run on seven samples (`SEEDS`, each compacted
+# with suction), the probes on the first.
 
 # %%
 import math
@@ -72,14 +76,29 @@ print(f"state A: {loose.hydraulic_state()}")
 # ## The cycles (suction path at constant external stress)
 
 # %%
-cycle = wd.paths.suction_path(
-    loose,
-    IMBIBITION + DRAINAGE + REIMBIBITION,
-    stress=STRESS,
-    creation=CREATION,
-    tolerance=1e-4,
-    progress=False,
-)
+def run_cycle(scene):
+    """Imbibition A-B, drainage B-C, imbibition C-D at constant external stress."""
+    return wd.paths.suction_path(
+        scene,
+        IMBIBITION + DRAINAGE + REIMBIBITION,
+        stress=STRESS,
+        creation=CREATION,
+        tolerance=1e-4,
+        progress=False,
+    )
+
+
+n_a, n_b = 0, len(IMBIBITION)
+n_c, n_d = n_b + len(DRAINAGE), n_b + len(DRAINAGE) + len(REIMBIBITION)
+
+
+def increments(history):
+    """Volumetric strain increments (A-B, B-C, C-D) of one cycle."""
+    e = history["volumetric_strain"]
+    return e[n_b] - e[n_a], e[n_c] - e[n_b], e[n_d] - e[n_c]
+
+
+cycle = run_cycle(loose)
 h = cycle.history
 print(f"unconverged stages: {cycle.summary['unconverged_stages']}")
 print("stage  suction [kPa]  Sr       eps_v        p_contact [Pa]  p_cap [Pa]")
@@ -89,11 +108,19 @@ for k in range(len(h)):
         f"  {h['volumetric_strain'][k]:+.3e}  {h['p_contact'][k]:>14.1f}  "
         f"{h['p_capillary'][k]:>10.1f}"
     )
-n_a, n_b = 0, len(IMBIBITION)
-n_c, n_d = n_b + len(DRAINAGE), n_b + len(DRAINAGE) + len(REIMBIBITION)
 eps = h["volumetric_strain"]
-d_ab, d_bc, d_cd = eps[n_b] - eps[n_a], eps[n_c] - eps[n_b], eps[n_d] - eps[n_c]
+d_ab, d_bc, d_cd = increments(h)
 print(f"eps_v increments: A-B {d_ab:+.3e}, B-C {d_bc:+.3e}, C-D {d_cd:+.3e}")
+
+# the same cycle on the other samples (each compacted with suction as above)
+by_seed = {SEED: (d_ab, d_bc, d_cd)}
+for seed in SEEDS:
+    if seed not in by_seed:
+        sample, _ = wd.packing.periodic(N, PSD, GRAINS, stress=STRESS, water=water, seed=seed)
+        by_seed[seed] = increments(run_cycle(sample).history)
+print("seed  eps_v A-B   B-C         C-D         |C-D| / A-B")
+for seed, (ab, bc, cd) in by_seed.items():
+    print(f"{seed:>4d}  {ab:+.3e}  {bc:+.3e}  {cd:+.3e}  {abs(cd) / ab:.3f}")
 print(f"pendular check at D: {loose.pendular_state(warn=False)}")
 state_d = WORK / "D.npz"
 loose.save(state_d)
@@ -172,17 +199,24 @@ print(f"run time {time.perf_counter() - T_START:.0f} s")
 # ## The checks
 #
 # * compaction with suction gives a looser sample than dry compaction (seed 001);
-# * the first imbibition compacts the sample (collapse, eps_v > 0), and the second one
-#   (C-D) changes the volume by less than 30 % of the first: the first cycle is
-#   irreversible, the next ones nearly reversible (seed 001 fig. 4);
+# * the first imbibition compacts every sample (collapse, eps_v > 0), and in most samples the
+#   second one (C-D) changes the volume by less than 30 % of the first: the first cycle is
+#   irreversible, the next ones nearly reversible (seed 001 fig. 4). The check counts the
+#   samples of `SEEDS`: more than half must be nearly reversible. One sample alone is not a
+#   test of this. Of 48 cycles run while writing it (samples 1-6 at 150, 300, 500 and 1000
+#   spheres, each with two builds whose bits differ at round-off), 6 re-collapsed on the
+#   second imbibition by 30 % or more of the first, at every size, and which samples did so
+#   changed with the build's rounding. At that rate (1 in 8), four or more of 7 samples fail
+#   together with a probability of about 0.6 %;
 # * for the same contact-stress increment, types A and B give different volumetric strains
 #   (bulk moduli differ by more than 20 %, seed 001 fig. 5) and different dUn*
 #   distributions (KS distance above 0.1; 0.05 in fast mode, 150 spheres).
 
 # %%
 assert rep.porosity > rep_dry.porosity + 0.01, (rep.porosity, rep_dry.porosity)
-assert d_ab > 0, d_ab
-assert abs(d_cd) < 0.3 * d_ab, (d_ab, d_cd)
+assert all(ab > 0 for ab, _, _ in by_seed.values()), by_seed
+reversible = [abs(cd) < 0.3 * ab for ab, _, cd in by_seed.values()]
+assert sum(reversible) > len(reversible) / 2, by_seed
 assert abs(stiff_a / stiff_b - 1) > 0.2, (stiff_a, stiff_b)
 assert ks > (0.05 if FAST else 0.1), ks
 print("all checks passed")
