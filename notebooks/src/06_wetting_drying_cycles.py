@@ -75,6 +75,7 @@ print(f"state A: {loose.hydraulic_state()}")
 # %% [markdown]
 # ## The cycles (suction path at constant external stress)
 
+
 # %%
 def run_cycle(scene):
     """Imbibition A-B, drainage B-C, imbibition C-D at constant external stress."""
