@@ -374,8 +374,8 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
       }
       for (Index k = k0; k < k1; ++k) ns += static_cast<int>(survive(k, c, ns));
       // Stage 2: normals and gaps, as dist = |d|, n = d (1 / dist). One division for the
-      // three components: each is within an ulp of d / dist, and the dry step 5 % faster
-      // (dry10k forces 1021 -> 951 us per step, interleaved A/B).
+      // three components: each is within an ulp of d / dist, and the dry step 3-5 % faster
+      // than with three (dry10k forces 1021 -> 951 us per step, minima of an interleaved A/B).
       for (int s = 0; s < ns; ++s) {
         const double dist = std::sqrt(c.dist2[s]);
         c.gap[s] = dist - c.ra[s] - c.rb[s];
