@@ -22,8 +22,10 @@ inertial number 1e-3 with the lateral stresses servoed to 10 kPa):
   mean diameter as dry10k), dry.
 
 Every packing is in Z-order (``wetdem.packing.spatial_order``; the packings of
-``wetdem.packing`` come so). Compacted packings are cached in ``benchmarks/.cache``
-(Scene.save/load are exact) so repeated runs do not recompact. Timings on the shared machines
+``wetdem.packing`` come so). Compacted packings are cached in ``benchmarks/.cache`` (or
+``$WETDEM_BENCH_CACHE``; Scene.save/load are exact) so repeated runs do not recompact. Other
+sizes (``dry500``) are compacted the same way: tests/test_benchmarks.py runs the drivers on
+them to check that they work, not to time anything. Timings on the shared machines
 here are noisy: thread counts are interleaved and medians and ratios are reported. Each
 scene's peak memory is measured in a fresh subprocess (VmHWM before and after building the
 scene and running 100 steps).
@@ -35,6 +37,7 @@ import argparse
 import hashlib
 import json
 import os
+import re
 import statistics
 import subprocess
 import sys
@@ -119,24 +122,34 @@ def in_spatial_order(scene):
 
 
 def scene_size(name):
-    return 100_000 if "100k" in name else 10_000
+    """Spheres of a scene named kind + size: ``dry10k``, ``wet100k``, ``poly10k``; any other
+    size (``dry500``) is compacted the same way (the tests' small scenes, not benchmarks)."""
+    m = re.fullmatch(r"(dry|wet|poly)(\d+)(k?)", name)
+    if m is None:
+        raise ValueError(f"unknown scene {name!r}: dry, wet or poly, then the size (dry10k)")
+    return int(m[2]) * (1000 if m[3] else 1)
+
+
+def cache_dir():
+    """Where compacted packings are kept (WETDEM_BENCH_CACHE, else benchmarks/.cache)."""
+    return Path(os.environ.get("WETDEM_BENCH_CACHE", CACHE))
 
 
 def cache_path(name):
     kind = "poly" if name.startswith("poly") else "mono"
-    return CACHE / f"{kind}_{scene_size(name)}.npz"
+    return cache_dir() / f"{kind}_{scene_size(name)}.npz"
 
 
 def packing(name, log=print):
     """The compacted, dry packing of a scene (cached)."""
-    CACHE.mkdir(exist_ok=True)
     path = cache_path(name)
+    path.parent.mkdir(parents=True, exist_ok=True)
     if path.exists():
         return wd.Scene.load(path)
     t0 = time.time()
     n = scene_size(name)
     if n == 100_000:
-        scene = _tile(packing(name.replace("100k", "10k"), log))
+        scene = _tile(packing(re.match("[a-z]+", name)[0] + "10k", log))
         rate = strain_rate()
         for k in range(3):
             scene.set_stress_target(k, STRESS, gain=100 * rate, max_rate=10 * rate)
@@ -160,6 +173,16 @@ def prepare(name, log=print):
     for k in (0, 1):
         s.set_stress_target(k, STRESS, gain=100 * rate, max_rate=10 * rate)
     return s
+
+
+def steal_jiffies():
+    """Time the hypervisor gave this VM's CPUs to others since boot [1/100 s] (0 where the
+    kernel does not account it): a repeat that coincides with steal is a disturbed one."""
+    try:
+        with open("/proc/stat") as f:
+            return int(f.readline().split()[8])
+    except (OSError, IndexError, ValueError):
+        return 0
 
 
 def counts(s):
@@ -208,17 +231,21 @@ def time_scene(name, steps, repeats, log=print):
     n = s.n
     s._core.run(min(200, steps))  # warm-up (first rebuild, bridges formed)
     s._core.timing = True
+    rebuilds0 = int(s._core.rebuilds)
     times = {1: [], 2: []}
+    steal = {1: 0, 2: 0}  # over the timed runs [1/100 s]
     cpu = {1: [], 2: []}  # process CPU time: less sensitive than wall time to a loaded machine
     split = []
     for _ in range(repeats):
         for th in (1, 2):
             with wd.num_threads(th):
                 t0 = np.array(s._core.timers)
+                st = steal_jiffies()
                 t, c = time.perf_counter(), time.process_time()
                 s._core.run(steps)
                 times[th].append(time.perf_counter() - t)
                 cpu[th].append(time.process_time() - c)
+                steal[th] += steal_jiffies() - st
                 if th == 1:
                     split.append(np.array(s._core.timers) - t0)
             if s._core.error:
@@ -235,7 +262,10 @@ def time_scene(name, steps, repeats, log=print):
         "pairs": pairs,
         "contacts": contacts,
         "bridges": bridges,
-        "rebuilds": int(s._core.rebuilds),
+        # neighbour-list builds during the timed runs (the scene's own counter also holds
+        # those of the compaction, restored from the cached packing)
+        "rebuilds": int(s._core.rebuilds) - rebuilds0,
+        "steal_s": {th: v / 100 for th, v in steal.items()},
         "t1": med[1],
         "t2": med[2],
         "psps1": n * steps / med[1],
@@ -279,15 +309,18 @@ def report(r):
         f" (1 thread)\n"
         f"  pairs {r['pairs'] / r['n']:.2f}/particle, contacts {2 * r['contacts'] / r['n']:.2f}"
         f"/particle (Z), bridges {2 * r['bridges'] / r['n']:.2f}/particle; rebuilds "
-        f"{r['rebuilds']}\n"
-        f"  split (1 thread): neighbours {nb:.1%}, forces {fo:.1%}, integration {it:.1%}"
+        f"{r['rebuilds']} in {2 * r['repeats'] * r['steps']} steps\n"
+        f"  split (1 thread): neighbours {nb:.1%}, forces {fo:.1%}, integration {it:.1%}\n"
+        f"  steal (CPU time the hypervisor took, over the timed runs): "
+        f"{r['steal_s'][1]:.2f} s (1 thread), {r['steal_s'][2]:.2f} s (2 threads), of "
+        f"{sum(r['all_t1']):.1f} and {sum(r['all_t2']):.1f} s"
     )
 
 
-def fingerprint(steps=300):
+def fingerprint(steps=300, names=("dry10k", "wet10k")):
     """Hash of the state after a fixed dry and wet run: a bit-identity check between builds."""
     out = {}
-    for name in ("dry10k", "wet10k"):
+    for name in names:
         for th in (1, 2):
             with wd.num_threads(th):
                 s = prepare(name, log=lambda *a: None)
@@ -300,21 +333,30 @@ def fingerprint(steps=300):
     return out
 
 
-def solution(steps_measured=None):
-    """10 000-sphere wet triaxial to 20 % axial strain at I = 1e-3, 2 threads, via Scene.run."""
-    s = prepare("wet10k")
+def solution(steps_measured=None, scene="wet10k"):
+    """10 000-sphere wet triaxial to 20 % axial strain at I = 1e-3, 2 threads, via Scene.run
+    (``scene``: another wet scene, for the tests; ``steps_measured``: stop there)."""
+    s = prepare(scene)
     rate = strain_rate(2.0 * float(np.mean(s.radii)))
     total = int(np.ceil(0.2 / rate / s.timestep))
     steps = total if steps_measured is None else min(total, steps_measured)
+    # in ten segments (Scene.run in parts gives the same bits as in one call), to see the cost
+    # per step grow as the spheres' Z-order decays under strain
+    bounds = np.linspace(0, steps, 11).astype(int)
+    seg = []
     with wd.num_threads(2):
         t = time.perf_counter()
-        s.run(steps)
+        for k in range(10):
+            t0 = time.perf_counter()
+            s.run(int(bounds[k + 1] - bounds[k]))
+            seg.append((time.perf_counter() - t0) / max(1, bounds[k + 1] - bounds[k]))
         el = time.perf_counter() - t
     q = s.stress()
     return {
         "steps_total": total,
         "steps_run": steps,
         "seconds": el,
+        "us_per_step_by_tenth": [1e6 * x for x in seg],
         "seconds_extrapolated": el * total / steps,
         "axial_strain": steps * s.timestep * rate,
         "q": float(q[2, 2] - 0.5 * (q[0, 0] + q[1, 1])),
@@ -345,6 +387,12 @@ def main():
             f"time to solution: {r['steps_run']} of {r['steps_total']} steps (dt {r['dt']:.3g} s)"
             f" in {r['seconds']:.1f} s -> {r['seconds_extrapolated']:.1f} s for 20 % "
             f"(axial strain reached {r['axial_strain']:.3f}, q = {r['q']:.0f} Pa)"
+        )
+        tenth = r["us_per_step_by_tenth"]
+        print(
+            "  per step by tenth of the run [us]: "
+            + " ".join(f"{x:.0f}" for x in tenth)
+            + f"; last / first {tenth[-1] / tenth[0]:.2f}"
         )
         results.append({"solution": r})
     else:
