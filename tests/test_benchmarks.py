@@ -1,0 +1,122 @@
+"""The benchmark drivers (benchmarks/bench_kernel.py, bench_ab.py) still run on this build.
+
+The figures of RESULTS.md come from running them by hand on the fixed 10 000- and
+100 000-sphere scenes; nothing here times anything. These tests run the same code on a
+500-sphere scene and check that what it prints is consistent with the scene it ran: the
+drivers are the suite's evidence for issue 7, and a driver broken by an API change would
+otherwise be found only at the next benchmark session.
+"""
+
+import contextlib
+import io
+import math
+import re
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import wetdem as wd
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "benchmarks"))
+
+import bench_ab  # noqa: E402
+import bench_kernel as bk  # noqa: E402
+
+STEPS = 30
+
+
+@pytest.fixture(scope="module", autouse=True)
+def small_cache(tmp_path_factory):
+    # the packings of this module in their own cache, not benchmarks/.cache (and the
+    # subprocesses of bench_ab inherit the variable)
+    mp = pytest.MonkeyPatch()
+    mp.setenv("WETDEM_BENCH_CACHE", str(tmp_path_factory.mktemp("bench_cache")))
+    yield
+    mp.undo()
+
+
+@pytest.mark.parametrize(
+    "name,n", [("dry10k", 10_000), ("wet100k", 100_000), ("poly10k", 10_000), ("dry500", 500)]
+)
+def test_scene_names(name, n):
+    # reference: the scene list of bench_kernel's docstring
+    assert bk.scene_size(name) == n
+
+
+@pytest.mark.parametrize("name", ["dry", "10k", "moist10k", "dry10k2"])
+def test_unknown_scene_is_refused(name):
+    with pytest.raises(ValueError, match="unknown scene"):
+        bk.scene_size(name)
+
+
+@pytest.mark.parametrize("kind", ["dry", "wet"])
+def test_kernel_benchmark_reports_its_own_run(kind):
+    # reference: the definitions of the printed figures (particle-steps per second = n steps /
+    # median time, ns per particle-step its inverse, the split of the kernel's timers)
+    r = bk.time_scene(f"{kind}500", STEPS, 1, log=lambda *a: None)
+    assert r["n"] == 500 and r["steps"] == STEPS
+    assert r["psps1"] == pytest.approx(500 * STEPS / r["t1"], rel=1e-12)
+    assert r["psps1"] * r["ns_particle"] == pytest.approx(1e9, rel=1e-12)
+    assert r["speedup"] == pytest.approx(r["t1"] / r["t2"], rel=1e-12)
+    assert sum(r["split"]) == pytest.approx(1.0, abs=1e-12)
+    assert all(x >= 0 for x in r["split"])
+    # a dense packing under 10 kPa: most spheres touch, and every contact is a candidate pair
+    assert 0 < r["contacts"] <= r["pairs"]
+    assert 2 * r["contacts"] / r["n"] > 2.0
+    if kind == "wet":
+        # drying path: bridges at every contact and at some pairs apart
+        assert r["bridges"] > r["contacts"]
+    else:
+        assert r["bridges"] == 0
+    # the timed runs' own rebuilds, not those of the compaction stored in the packing
+    assert 0 <= r["rebuilds"] <= 2 * STEPS
+    assert set(r["steal_s"]) == {1, 2} and all(v >= 0 for v in r["steal_s"].values())
+    text = bk.report(r)
+    for line in ("1 thread:", "2 threads:", "fastest repeats:", "split (1 thread):", "steal"):
+        assert line in text
+    assert f"{r['psps1'] / 1e6:.2f} M particle-steps/s" in text
+
+
+def test_time_to_solution_reports_ten_segments():
+    # reference: solution() runs steps_measured steps in ten segments at the scene's strain rate
+    r = bk.solution(steps_measured=40, scene="wet500")
+    assert r["steps_run"] == 40 and r["steps_total"] > 40
+    tenth = r["us_per_step_by_tenth"]
+    assert len(tenth) == 10 and all(t > 0 for t in tenth)
+    assert r["seconds_extrapolated"] == pytest.approx(r["seconds"] * r["steps_total"] / 40)
+    s = bk.prepare("wet500", log=lambda *a: None)
+    rate = bk.strain_rate(2.0 * float(np.mean(s.radii)))
+    assert r["axial_strain"] == pytest.approx(40 * s.timestep * rate, rel=1e-12)
+    assert math.isfinite(r["q"])
+
+
+def test_fingerprint_is_the_same_at_one_and_two_threads():
+    # reference: the kernel's determinism (design.md: the same bits for any thread count)
+    fp = bk.fingerprint(steps=50, names=("dry500", "wet500"))
+    assert set(fp) == {"dry500/1", "dry500/2", "wet500/1", "wet500/2"}
+    assert fp["dry500/1"] == fp["dry500/2"]
+    assert fp["wet500/1"] == fp["wet500/2"]
+    assert fp["dry500/1"] != fp["wet500/1"]
+
+
+def test_ab_compares_a_build_with_itself():
+    # reference: bench_ab prints the first build's ratio to itself as exactly x1.000
+    build = Path(wd.__file__).resolve().parent.parent
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        bench_ab.main(
+            ["--scene", "dry500", "--steps", "10", "--segments", "2", "--rounds", "2"]
+            + [str(build), str(build)]
+        )
+    lines = [ln for ln in out.getvalue().splitlines() if "speed vs first" in ln]
+    assert len(lines) == 2
+    assert "x1.000 (min), x1.000 (median)" in lines[0]
+    ratios = [float(x) for x in re.findall(r"x(\d+\.\d+)", lines[1])]
+    assert len(ratios) == 2 and all(0 < x < 10 for x in ratios)
+
+
+def test_ab_refuses_a_single_build():
+    with pytest.raises(SystemExit):
+        bench_ab.main(["--scene", "dry500", "/nonexistent"])
