@@ -134,6 +134,9 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
   };
 
   const bool sums = need_stress || need_power;
+  // Above this many spheres, positions, velocities and spins (72 B per sphere) are far larger
+  // than L2 and their b sides are fetched a chunk ahead (below).
+  constexpr Index kFarParticles = 32768;
   const Acc tot = block_sum_ranges<18>(np, [&](Index b0, Index b1, Acc& block_acc) {
     Chunk c;
     contact::Batch B;
@@ -162,6 +165,7 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
     capillary::BridgeMemo* const memo_p = memos_.data();
     const Mat3 h = cell.h, Lc = cell.L;
     const bool per = periodic, rot = rotations, dashpot = law.beta > 0;
+    const bool fetch_b = p.n > kFarParticles;
 
     // Stage 1: geometry and the cheap reject. Returns whether pair k goes on to the normals.
     auto survive = [&](Index k, Chunk& c, int s) WETDEM_INLINE {
@@ -370,6 +374,18 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
             for (int off = 0; off < kSize; off += 64) __builtin_prefetch(sl + off);
             __builtin_prefetch(sl + kSize - 1);
           }
+        }
+      }
+      // (the next chunk's b sides, in a large scene. In four interleaved A/Bs of dry100k the
+      // median step was 3-8 % faster, the fastest -2 to +7 %: it hides a latency that grows
+      // when the VM's memory is contended; wet100k x1.02-1.04 median. At 10 000 spheres,
+      // whose arrays the L2 nearly holds, it cost 1 %: hence only above kFarParticles)
+      if (fetch_b) {
+        for (Index k = k0 + kChunk; k < std::min(np, k1 + kChunk); ++k) {
+          const Index bn = pb[k];
+          __builtin_prefetch(&x[3 * bn]);
+          __builtin_prefetch(&v[3 * bn]);
+          __builtin_prefetch(&w[3 * bn]);
         }
       }
       for (Index k = k0; k < k1; ++k) ns += static_cast<int>(survive(k, c, ns));
