@@ -103,7 +103,10 @@ def test_fingerprint_is_the_same_at_one_and_two_threads():
 
 def test_ab_compares_a_build_with_itself():
     # reference: bench_ab prints the first build's ratio to itself as exactly x1.000
-    build = Path(wd.__file__).resolve().parent.parent
+    pkg = Path(wd.__file__).parent  # (not resolved: a build may link the sources in)
+    if not any(pkg.glob("_core*")):
+        pytest.skip("wetdem is not imported from a directory that holds its extension")
+    build = pkg.parent
     out = io.StringIO()
     with contextlib.redirect_stdout(out):
         bench_ab.main(
