@@ -10,6 +10,11 @@
 namespace wetdem {
 
 constexpr Index kReduceBlock = 2048;
+// A sum over fewer blocks than this runs on one thread. The main job's 1000 spheres (3 blocks
+// of pairs) took 15.1 s on one thread and 14.7-17.3 s on two; with another process busy on
+// one of the two cores, 15.1 s and 60 s: OpenMP's waiting thread spins on the core that the
+// working one needs. From 4 blocks on, two threads can split the work evenly.
+constexpr Index kMinParallelBlocks = 4;
 
 inline Index n_blocks(Index n) {
   return (n + kReduceBlock - 1) / kReduceBlock;
@@ -23,7 +28,7 @@ std::array<double, K> block_sum_ranges(Index n, F&& f) {
   std::vector<std::array<double, K>> part(static_cast<size_t>(nb));
   // small loops stay serial: a parallel region costs more than it saves (and much more on a
   // loaded machine); the result does not depend on it
-#pragma omp parallel for schedule(static) if (nb > 1)
+#pragma omp parallel for schedule(static) if (nb >= kMinParallelBlocks)
   for (Index b = 0; b < nb; ++b) {
     std::array<double, K> acc{};
     f(b * kReduceBlock, std::min(n, (b + 1) * kReduceBlock), acc);
