@@ -19,6 +19,12 @@ def set_num_threads(n: int) -> None:
 
     Results are bit-identical run to run for a given input, seed and thread count; the force
     accumulation is also independent of the thread count (fixed summation order).
+
+    On cores shared with other busy processes, give wetdem fewer threads than cores, or set
+    ``OMP_WAIT_POLICY=passive`` before Python starts: by default OpenMP's waiting threads
+    spin, on the core that the working one needs. On a 2-core machine with one other busy
+    process, a 10 000-sphere dry step took 2.9-3.5 ms on two threads and 1.5-1.6 ms on one;
+    with the passive policy, 1.5-1.7 ms on two (benchmarks/RESULTS.md, stop 18).
     """
     if int(n) != n or n < 1:
         raise ValueError(f"n must be a whole number >= 1, got {n!r}")
