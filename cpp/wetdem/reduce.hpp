@@ -11,9 +11,9 @@ namespace wetdem {
 
 constexpr Index kReduceBlock = 2048;
 // A sum over fewer blocks than this runs on one thread. The main job's 1000 spheres (3 blocks
-// of pairs) took 15.1 s on one thread and 14.7-17.3 s on two; with another process busy on
+// of pairs) took 15.1 s on one thread and 14.7-17.5 s on two; with another process busy on
 // one of the two cores, 15.1 s and 60 s: OpenMP's waiting thread spins on the core that the
-// working one needs. From 4 blocks on, two threads can split the work evenly.
+// working one needs. From 4 blocks on, each of two threads gets at least two.
 constexpr Index kMinParallelBlocks = 4;
 
 inline Index n_blocks(Index n) {
