@@ -10,6 +10,8 @@ import warnings
 
 import numpy as np
 import pytest
+from scipy.integrate import quad
+from scipy.optimize import brentq
 
 import wetdem.capillary as cap
 from wetdem import _core
@@ -85,8 +87,9 @@ TABLE_2_1 = [  # delta_tor, D*, theta, u*, V* torus, F* gorge, V* exact, F* exac
 @pytest.mark.parametrize("delta,D,theta,u,Vt,Ft,Ve,Fe", TABLE_2_1)
 def test_toroidal_table_2_1(delta, D, theta, u, Vt, Ft, Ve, Fe):
     # Reference: Table 2.1. The toroid at u* (3 decimals -> ~1e-3 relative in the outputs)
-    # reproduces V* torus, F* gorge; it underestimates the exact F by 1.5-7 % and V by 3-16 %
-    # (~10 % tolerance as the reference suggests); the exact law reproduces F*, V* exact.
+    # reproduces V* torus, F* gorge; the exact law reproduces F*, V* exact; and, computed from
+    # the two wetdem laws at that state, the toroid underestimates the exact F by < 10 % and V
+    # by < 20 % (section 2.3: 1.5-7 % and 3-16 %, ~10 % tolerance as the reference suggests).
     kw = dict(suction=u, surface_tension=1.0, contact_angle=theta * DEG)
     tor = cap.evaluate("toroidal", 1.0, 1.0, D, **kw)
     ex = cap.evaluate("young_laplace", 1.0, 1.0, D, **kw)
@@ -95,7 +98,85 @@ def test_toroidal_table_2_1(delta, D, theta, u, Vt, Ft, Ve, Fe):
     assert math.degrees(float(tor["filling_angle1"])) == pytest.approx(delta, abs=0.05)
     assert float(ex["force"]) / (2 * math.pi) == pytest.approx(Fe, rel=1e-3)
     assert float(ex["volume"]) == pytest.approx(Ve, rel=5e-3)
-    assert 0.90 < Ft / Fe < 1.0 and 0.80 < Vt / Ve < 1.0
+    f_ratio = float(tor["force"]) / float(ex["force"])
+    v_ratio = float(tor["volume"]) / float(ex["volume"])
+    assert 0.90 < f_ratio < 1.0 and 0.80 < v_ratio < 1.0
+
+
+def general_torus(R1, R2, D, d1, theta, gamma):
+    """physics-reference 2.2 (unequal spheres) with eqs. 10-11, written independently here:
+    given the gap D and the filling angle d1 on sphere 1, solve the contact condition for d2
+    (scipy brentq), then r1, r2, s, the gorge force and, by quadrature of the circular
+    meridian (scipy quad), the volume minus the two caps."""
+
+    def r1_of(d2):
+        num = D + R1 * (1 - math.cos(d1)) + R2 * (1 - math.cos(d2))
+        return num / (math.cos(d1 + theta) + math.cos(d2 + theta))
+
+    def contact(d2):
+        return (
+            R1 * math.sin(d1)
+            - R2 * math.sin(d2)
+            - r1_of(d2) * (math.sin(d2 + theta) - math.sin(d1 + theta))
+        )
+
+    grid = np.linspace(1e-9, 0.5 * math.pi - theta - 1e-9, 200)
+    vals = [contact(x) for x in grid]
+    roots = [
+        brentq(contact, grid[i], grid[i + 1], xtol=1e-16, rtol=1e-15)
+        for i in range(len(grid) - 1)
+        if vals[i] * vals[i + 1] < 0
+    ]
+    assert len(roots) == 1
+    d2 = roots[0]
+    r1 = r1_of(d2)
+    r2 = R1 * math.sin(d1) - r1 * (1 - math.sin(d1 + theta))
+    s = gamma * (1 / r1 - 1 / r2)  # eq. 10
+    F = math.pi * gamma * r2 * (1 + r2 / r1)  # eq. 11
+    # meridian: circle of radius r1 centred at (zc, r1 + r2); sphere 1 centred at z = 0
+    z1 = R1 * math.cos(d1)
+    zc = z1 + r1 * math.cos(d1 + theta)
+    z2 = zc + r1 * math.cos(d2 + theta)
+    assert z2 == pytest.approx(R1 + R2 + D - R2 * math.cos(d2), rel=1e-13)  # meets sphere 2
+    assert zc - z1 > 0 and z2 - zc > 0  # the gorge lies between the contact lines: neck = r2
+    vint = quad(
+        lambda z: math.pi * (r1 + r2 - math.sqrt(r1 * r1 - (z - zc) ** 2)) ** 2,
+        z1,
+        z2,
+        epsabs=0.0,
+        epsrel=1e-13,
+    )[0]
+
+    def cap_v(R, d):
+        return math.pi / 3 * R**3 * (1 - math.cos(d)) ** 2 * (2 + math.cos(d))
+
+    return d2, r2, s, F, vint - cap_v(R1, d1) - cap_v(R2, d2)
+
+
+@pytest.mark.parametrize(
+    "R1,R2,D,d1_deg,theta_deg",
+    [
+        (0.5e-3, 1e-3, 5e-5, 25, 0),
+        (0.3e-3, 1.2e-3, 2e-5, 30, 20),
+        (2e-3, 0.7e-3, 1e-4, 15, 35),
+        (1e-3, 4e-3, 2e-5, 20, 10),
+        (1e-3, 1e-3, 5e-5, 20, 20),  # equal spheres: 2.2 reduces to eqs. 8-9
+    ],
+)
+def test_toroidal_unequal_spheres_section_2_2(R1, R2, D, d1_deg, theta_deg):
+    # Reference: physics-reference 2.2 (general toroid: r1, the contact condition fixing d2,
+    # the neck r2) with eqs. 10-11, solved independently above; the law evaluated at the
+    # suction of eq. 10 returns the same torus (both filling angles, gorge force, neck radius,
+    # volume) to 1e-12 relative. Includes R1 > R2 (sphere order swapped).
+    gamma, th, d1 = 0.07, theta_deg * DEG, d1_deg * DEG
+    d2, r2, s, F, V = general_torus(R1, R2, D, d1, th, gamma)
+    out = cap.evaluate("toroidal", R1, R2, D, suction=s, surface_tension=gamma, contact_angle=th)
+    assert bool(out["exists"])
+    assert float(out["filling_angle1"]) == pytest.approx(d1, rel=1e-12)
+    assert float(out["filling_angle2"]) == pytest.approx(d2, rel=1e-12)
+    assert float(out["force"]) == pytest.approx(F, rel=1e-12)
+    assert float(out["neck_radius"]) == pytest.approx(r2, rel=1e-12)
+    assert float(out["volume"]) == pytest.approx(V, rel=1e-12)
 
 
 def test_toroidal_symmetry_and_rupture():
@@ -276,9 +357,9 @@ TABLE_1_2 = [
 ]
 
 # Accuracy envelopes |F_law / F_exact - 1| where F* > 0.05 (observed maxima from Table 1.2:
-# willett 4.2 %, willett_simple 28 %, rabinovich 62 % (D > 0), soulie 13 %, richefeu 43 %).
+# willett_simple 28 %, rabinovich 62 % (D > 0), soulie 13 %, richefeu 43 %). The Willett full
+# fit has its own, tighter envelopes: test_willett_full_envelope.
 ENVELOPE = {
-    "willett": 0.05,
     "willett_simple": 0.30,
     "rabinovich": 0.65,
     "soulie": 0.15,
@@ -288,7 +369,7 @@ COLS = {"willett": 4, "willett_simple": 5, "rabinovich": 6, "soulie": 7, "richef
 
 
 @pytest.mark.filterwarnings("ignore:capillary law")
-@pytest.mark.parametrize("law", sorted(ENVELOPE))
+@pytest.mark.parametrize("law", sorted(COLS))
 def test_table_1_2_accuracy_envelopes(law):
     # Reference: Table 1.2 (exact constant-volume bridges, 5 digits; law columns 4 digits).
     worst = 0.0
@@ -303,9 +384,8 @@ def test_table_1_2_accuracy_envelopes(law):
             assert f == pytest.approx(row[COLS[law]], abs=6e-5)  # the table's own column
         if Fex > 0.05 and not (law == "rabinovich" and D == 0):
             worst = max(worst, abs(f / Fex - 1))
-    assert worst <= ENVELOPE[law]
-    if law == "willett":
-        assert worst > 0.01  # the envelope is real, not vacuous
+    if law in ENVELOPE:
+        assert worst <= ENVELOPE[law]
 
 
 RUPT_1_2 = [
@@ -330,6 +410,36 @@ def test_rupture_distances_vs_exact(th, V, Dex):
     will = float(cap.evaluate("willett", 1.0, 1.0, 0.0, **kw)["rupture_distance"])
     assert abs(lian / Dex - 1) < 0.04
     assert abs(will / Dex - 1) < (0.005 if th == 0 else 0.04)
+
+
+# Willett full fit vs the exact constant-volume force (Table 1.2). Section 8.4: "Willett full
+# <~ 3 % away from rupture"; section 1 (notable facts): "reproduces the exact force to ~1-3 %
+# ... except near rupture (errors 20-30 % when F* < 0.05)". "Near rupture" is taken as
+# D > 0.8 D_rup(V, theta), D_rup the exact constant-volume rupture gap (Table 1.2 rupt rows,
+# RUPT_1_2): every Table 1.2 point with F* < 0.05 lies there (D / D_rup = 0.875, 0.948,
+# 0.992), and so does the one point with F* > 0.05 beyond 3 % (theta = 0, V* = 1e-2, D* = 0.2:
+# F* = 0.0926, 4.2 %, D / D_rup = 0.913). Away from rupture all points have F* >= 0.08.
+WILLETT_NEAR_RUPTURE = 0.8  # fraction of D_rup
+WILLETT_ENVELOPE_AWAY = 0.03  # section 8.4, "<~ 3 % away from rupture"
+WILLETT_ENVELOPE_NEAR = 0.30  # section 1, "errors 20-30 % when F* < 0.05"
+
+
+@pytest.mark.filterwarnings("ignore:capillary law")
+def test_willett_full_envelope():
+    # Reference: physics-reference Table 1.2 (F* exact, 5 digits) with sections 8.4 and 1
+    # (above): |F_willett / F_exact - 1| <= 3 % for D <= 0.8 D_rup (observed 2.6 %), <= 30 % for
+    # D > 0.8 D_rup (observed 26 %).
+    th, V, D, Fex = np.array([row[:4] for row in TABLE_1_2]).T
+    drup = {(t, v): d for t, v, d in RUPT_1_2}
+    near = D > WILLETT_NEAR_RUPTURE * np.array([drup[k] for k in zip(th, V)])
+    out = cap.evaluate(
+        "willett", 1.0, 1.0, D, volume=V, surface_tension=1.0, contact_angle=th * DEG
+    )
+    err = np.abs(out["force"] / (2 * math.pi) / Fex - 1)
+    assert near.sum() == 5 and (~near).sum() == 46
+    assert err[~near].max() <= WILLETT_ENVELOPE_AWAY
+    assert err[near].max() <= WILLETT_ENVELOPE_NEAR
+    assert err[~near].max() > 0.02 and err[near].max() > 0.2  # the envelopes are not vacuous
 
 
 # ---------------------------------------------------------------- constant law ---------------
