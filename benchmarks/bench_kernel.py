@@ -1,4 +1,4 @@
-"""Kernel throughput and scaling (issue 7, wetdem part): fixed, seeded scenes.
+"""Kernel throughput and scaling of wetdem on fixed, seeded scenes (the benchmark issue, 7).
 
 Usage::
 
@@ -365,14 +365,18 @@ def solution(steps_measured=None, scene="wet10k"):
 
 
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--scenes", default="dry10k,wet10k")
-    ap.add_argument("--steps", type=int, default=1000)
-    ap.add_argument("--repeats", type=int, default=3)
+    ap = argparse.ArgumentParser(
+        description=__doc__.split("\n")[0],
+        epilog="scenes: dry10k, wet10k, dry100k, wet100k, poly10k (see the module docstring); "
+        "other sizes as dryN, wetN, polyN or dryNk",
+    )
+    ap.add_argument("--scenes", default="dry10k,wet10k", help="comma-separated scene names")
+    ap.add_argument("--steps", type=int, default=1000, help="timed steps per repeat")
+    ap.add_argument("--repeats", type=int, default=3, help="repeats per thread count")
     ap.add_argument("--memory", action="store_true", help="peak memory per particle")
     ap.add_argument("--solution", type=int, nargs="?", const=0, default=None,
                     help="time to solution (optionally only N steps, extrapolated)")  # fmt: skip
-    ap.add_argument("--fingerprint", action="store_true")
+    ap.add_argument("--fingerprint", action="store_true", help="state hashes after a fixed run")
     ap.add_argument("--json", help="append the figures to this JSON-lines file")
     a = ap.parse_args()
     print(f"# wetdem {wd.__version__}, {os.cpu_count()} cpus, load {os.getloadavg()[0]:.2f}")

@@ -1,4 +1,4 @@
-"""wetdem side by side with YADE and LIGGGHTS on the same scenes (issue 7, peer part).
+"""wetdem side by side with YADE and LIGGGHTS on the same scenes (benchmark issue 7, peers).
 
 Usage:
     python benchmarks/bench_peers.py [--n 500 4000] [--steps S] [--repeats 3] [--threads 1 2]

@@ -2,8 +2,9 @@
 
 Builds a 1000-sphere packing (seed 003's grains: Y = 50 MPa, P = 0.5, phi = 30 degrees, radii
 40-60 um, a silt), compacts it isotropically to 10 kPa, wets it with exact (tabulated
-Young-Laplace) bridges at a suction s = 20 gamma / R (29 kPa) on the wetting path, then shears it
-at constant lateral stress and inertial number 1e-3 to 15 % axial strain. Prints the peak
+Young-Laplace) bridges at a suction s = 20 gamma / R (30.4 kPa at these radii, R their mean) on
+the wetting path, then shears it at constant lateral stress and inertial number 1e-3 to 15 %
+axial strain. Prints the peak
 deviator stress, the friction-angle estimates (apparent, from total stresses with c = 0; and from
 the contact stresses, the "effective" ones) and the capillary share; saves the curves to
 triaxial.png and the history to triaxial.csv. ``--dry`` runs the same test without water.
