@@ -8,6 +8,9 @@
 #include <limits>
 #include <stdexcept>
 #include <type_traits>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "contact/batch.hpp"
 #include "reduce.hpp"
@@ -39,6 +42,30 @@ WETDEM_INLINE inline double damping_term(double mag, double v) {
   double out;
   std::memcpy(&out, &r, sizeof r);
   return out;
+}
+
+// Above kFarParticles the pair records (64 B a pair, 29 MB at 100 000 spheres) are far larger
+// than the caches, and a plain store first reads the line it overwrites; a streaming store
+// skips that read: the record is written whole, 16 bytes at a time into one write-combining
+// buffer (dry100k 1.22x faster, minima of an interleaved A/B; the same bits). Below, the
+// records stay in the L3 cache for the particle pass, which streaming would send to memory
+// (dry10k 0.87x).
+WETDEM_INLINE inline void stream_record(PairOut& o, const double f[3], const double c[3],
+                                        double arm0, double arm1) {
+#if defined(__SSE2__)
+  double* d = o.force;  // force[3], couple[3], arm[2]: 8 consecutive doubles, one line
+  _mm_stream_pd(d, _mm_set_pd(f[1], f[0]));
+  _mm_stream_pd(d + 2, _mm_set_pd(c[0], f[2]));
+  _mm_stream_pd(d + 4, _mm_set_pd(c[2], c[1]));
+  _mm_stream_pd(d + 6, _mm_set_pd(arm1, arm0));
+#else
+  for (int q = 0; q < 3; ++q) {
+    o.force[q] = f[q];
+    o.couple[q] = c[q];
+  }
+  o.arm[0] = arm0;
+  o.arm[1] = arm1;
+#endif
 }
 
 inline Vec3 wall_normal(int wall) {  // unit normal pointing from the wall into the box
@@ -135,7 +162,9 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
 
   const bool sums = need_stress || need_power;
   // Above this many spheres, positions, velocities and spins (72 B per sphere) are far larger
-  // than L2 and their b sides are fetched a chunk ahead (below).
+  // than L2 and their b sides are fetched a chunk ahead (below); and the pair records (about
+  // 280 B per sphere), with the rest of the state, outgrow the L3 cache: they are streamed to
+  // memory (stream_record).
   constexpr Index kFarParticles = 32768;
   const Acc tot = block_sum_ranges<18>(np, [&](Index b0, Index b1, Acc& block_acc) {
     Chunk c;
@@ -165,7 +194,7 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
     capillary::BridgeMemo* const memo_p = memos_.data();
     const Mat3 h = cell.h, Lc = cell.L;
     const bool per = periodic, rot = rotations, dashpot = law.beta > 0;
-    const bool fetch_b = p.n > kFarParticles;
+    const bool far = p.n > kFarParticles;
 
     // Stage 1: geometry and the cheap reject. Returns whether pair k goes on to the normals.
     auto survive = [&](Index k, Chunk& c, int s) WETDEM_INLINE {
@@ -303,11 +332,20 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
       fn[k] = 0.0;
       const Vec3 f = -fcap * n;
       PairOut& o = out[k];
-      for (int q = 0; q < 3; ++q) {
-        shear[3 * k + q] = 0.0;
-        o.force[q] = f[q];
-        o.couple[q] = 0.0;
-        c.f[s][q] = f[q];
+      if (far) {  // (streamed whole: the arms as 0, which multiply a zero couple)
+        constexpr double zero[3] = {0.0, 0.0, 0.0};
+        for (int q = 0; q < 3; ++q) {
+          shear[3 * k + q] = 0.0;
+          c.f[s][q] = f[q];
+        }
+        stream_record(o, c.f[s], zero, 0.0, 0.0);
+      } else {
+        for (int q = 0; q < 3; ++q) {
+          shear[3 * k + q] = 0.0;
+          o.force[q] = f[q];
+          o.couple[q] = 0.0;
+          c.f[s][q] = f[q];
+        }
       }
       c.stressed[s] = kWet && fcap != 0.0;
     };
@@ -347,15 +385,25 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
       acc[9] += B.slip[j];      // work of sliding (+0 without slip: the same sum)
       flags[k] |= kInContact;
       fn[k] = B.fn[j];
-      PairOut& o = out[k];
-      for (int q = 0; q < 3; ++q) {
-        shear[3 * k + q] = B.fs[q][j];
-        o.force[q] = B.f[q][j];
-        o.couple[q] = B.cp[q][j];
-        c.f[s][q] = B.f[q][j];
+      if (far) {
+        double cp[3];
+        for (int q = 0; q < 3; ++q) {
+          shear[3 * k + q] = B.fs[q][j];
+          c.f[s][q] = B.f[q][j];
+          cp[q] = B.cp[q][j];
+        }
+        stream_record(out[k], c.f[s], cp, B.arm_a[j], B.arm_b[j]);
+      } else {
+        PairOut& o = out[k];
+        for (int q = 0; q < 3; ++q) {
+          shear[3 * k + q] = B.fs[q][j];
+          o.force[q] = B.f[q][j];
+          o.couple[q] = B.cp[q][j];
+          c.f[s][q] = B.f[q][j];
+        }
+        o.arm[0] = B.arm_a[j];
+        o.arm[1] = B.arm_b[j];
       }
-      o.arm[0] = B.arm_a[j];
-      o.arm[1] = B.arm_b[j];
       c.stressed[s] = true;
     };
 
@@ -380,7 +428,7 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
       // median step was 3-8 % faster, the fastest -2 to +7 %: it hides a latency that grows
       // when the VM's memory is contended; wet100k x1.02-1.04 median. At 10 000 spheres,
       // whose arrays the L2 nearly holds, it cost 1 %: hence only above kFarParticles)
-      if (fetch_b) {
+      if (far) {
         for (Index k = k0 + kChunk; k < std::min(np, k1 + kChunk); ++k) {
           const Index bn = pb[k];
           __builtin_prefetch(&x[3 * bn]);
@@ -449,6 +497,9 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
         }
       }
     }
+#if defined(__SSE2__)
+    if (far) _mm_sfence();  // the streamed records, visible to the particle pass's threads
+#endif
     block_acc = acc;
   });
   if constexpr (kWet) {
