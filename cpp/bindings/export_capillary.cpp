@@ -30,6 +30,8 @@ const char* const kKeys[] = {"force",       "volume",       "filling_angle1",  "
                              "neck_radius", "wetted_area1", "wetted_area2",    "liquid_gas_area",
                              "lg_nn11",     "lg_nn33",      "rupture_distance"};
 constexpr int kNOut = 11;
+// fewest points of a closed-form law worth a parallel region (see run)
+constexpr std::int64_t kMinParallelPoints = 4096;
 
 // Runs make(i).eval(r1[i], r2[i], gap[i], control[i]) for every i (OpenMP, GIL released).
 template <class Make>
@@ -63,14 +65,18 @@ py::dict run(Arr r1, Arr r2, Arr gap, Arr control, Make make, bool dynamic) {
       p[10][i] = br.rupture;
       pe[i] = br.exists;
     };
+    // A parallel region only where it pays: a closed form costs 10-100 ns a point, far less
+    // than waking the other threads (microseconds alone, a scheduler slice on a loaded
+    // machine: a one-point call took 24 ms with two other busy processes on 2 cores); an
+    // exact solve costs 10-1000 us a point, so two points already pay.
     if (dynamic) {
 #ifdef WETDEM_HAVE_OPENMP
-#pragma omp parallel for schedule(dynamic, 1)
+#pragma omp parallel for schedule(dynamic, 1) if (n >= 2)
 #endif
       for (std::int64_t i = 0; i < n; ++i) body(i);
     } else {
 #ifdef WETDEM_HAVE_OPENMP
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kMinParallelPoints)
 #endif
       for (std::int64_t i = 0; i < n; ++i) body(i);
     }
