@@ -36,6 +36,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import _validate as _v
+
 __all__ = [
     "interaction_arrays",
     "network",
@@ -116,8 +118,33 @@ def _unit_normals(name, normals):
     return n / norm[:, None]
 
 
+def _axis(axis) -> int:
+    return _v.axis("axis", axis)
+
+
+def _indices(name, x) -> np.ndarray:
+    """A 1-D int64 array of particle indices: integers, or floats with no fraction (0.5 is
+    refused, not truncated); not bools or strings."""
+    try:
+        raw = np.asarray(x)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name}: cannot convert to an index array ({exc})") from exc
+    if raw.ndim != 1:
+        raise ValueError(f"{name}: expected shape (n), got {raw.shape}")
+    if raw.size == 0:
+        return np.zeros(0, np.int64)
+    if raw.dtype.kind in "iu":
+        return raw.astype(np.int64)
+    if raw.dtype.kind == "f":
+        if not np.all(np.isfinite(raw)) or np.any(raw != np.floor(raw)):
+            k = int(np.argmax(~np.isfinite(raw) | (raw != np.floor(raw))))
+            raise ValueError(f"{name}: indices must be whole numbers, got {raw[k]!r} at {k}")
+        return raw.astype(np.int64)
+    raise ValueError(f"{name}: indices must be integers, got dtype {raw.dtype}")
+
+
 def _positive(name, x, allow_zero=False):
-    x = float(x)
+    x = _v.real(name, x)
     if not math.isfinite(x) or x < 0 or (x == 0 and not allow_zero):
         raise ValueError(f"{name} must be {'>= 0' if allow_zero else '> 0'}, got {x}")
     return x
@@ -284,6 +311,7 @@ def scalar_anisotropy(a, axis: int = 2) -> float:
     ``a = a_zz - a_xx``, and then :math:`q/p \approx \frac25 \sum a` (Guo & Zhao 2013).
     """
     a = _array("a", a, (3, 3))
+    axis = _axis(axis)
     d = _dev(_sym(a))
     mag = math.sqrt(1.5 * float(np.sum(d * d)))
     others = [k for k in range(3) if k != axis]
@@ -362,6 +390,7 @@ def anisotropy(normals, forces, branch=None, *, axis: int = 2) -> Anisotropy:
     Returns an :class:`Anisotropy` with tensors (3, 3) and ``scalars`` (signed
     :func:`scalar_anisotropy` of each).
     """
+    axis = _axis(axis)
     n = _unit_normals("normals", normals)
     f = _array("forces", forces, (-1, 3))
     _same_length(normals=n, forces=f)
@@ -396,6 +425,7 @@ def anisotropy(normals, forces, branch=None, *, axis: int = 2) -> Anisotropy:
 
 def network_anisotropy(source, kind: str = "contact", *, axis: int = 2) -> Anisotropy:
     """:func:`anisotropy` of one network (:func:`network`) of a Scene / interactions dict."""
+    axis = _axis(axis)
     net = network(source, kind)
     if len(net["normal"]) == 0:
         raise ValueError(f"source: the {kind!r} network is empty")
@@ -434,10 +464,8 @@ def sff_stress(
 
     Returns dict ``total``, ``contact``, ``capillary`` (3, 3) [Pa].
     """
-    v = _positive("volume", volume)
-    npart = int(n_particles)
-    if npart <= 0:
-        raise ValueError(f"n_particles must be > 0, got {n_particles}")
+    vol = _positive("volume", volume)
+    npart = _n_particles(n_particles)
     rbar = _positive("mean_radius", mean_radius)
     out = {"contact": np.zeros((3, 3)), "capillary": np.zeros((3, 3))}
     if contact_normals is not None:
@@ -450,14 +478,14 @@ def sff_stress(
         )
         omega = 2.0 * len(ns) / npart
         bracket = _I3 + g + 0.4 * d + 0.4 * d @ g.T
-        out["contact"] = npart * half_l / (3 * v) * omega * ft["f0"] * _sym(bracket)
+        out["contact"] = npart * half_l / (3 * vol) * omega * ft["f0"] * _sym(bracket)
     if bridge_normals is not None:
         nw = _unit_normals("bridge_normals", bridge_normals)
         d = fabric_deviator(nw)
         fw = force_tensor(nw, bridge_forces, a_c=d)
         half_l = rbar if bridge_length is None else 0.5 * _positive("bridge_length", bridge_length)
         omega = 2.0 * len(nw) / npart
-        out["capillary"] = npart * half_l / (3 * v) * omega * fw["f0"] * (_I3 + 0.4 * d)
+        out["capillary"] = npart * half_l / (3 * vol) * omega * fw["f0"] * (_I3 + 0.4 * d)
     out["total"] = out["contact"] + out["capillary"]
     return out
 
@@ -492,8 +520,7 @@ def scene_sff_stress(scene, *, use_branch_length: bool = True) -> dict:
 # ====================================================================== orientation
 def _polar_angle(normals, axis):
     n = _unit_normals("normals", normals)
-    if axis not in (0, 1, 2):
-        raise ValueError(f"axis must be 0, 1 or 2, got {axis!r}")
+    axis = _axis(axis)
     return np.arccos(np.clip(np.abs(n[:, axis]), 0.0, 1.0))
 
 
@@ -509,9 +536,8 @@ def orientation_distribution(normals, *, axis: int = 2, bins: int = 18):
     Returns ``(centres, density, edges)`` [rad], (bins,), (bins + 1,).
     """
     theta = _polar_angle(normals, axis)
-    if int(bins) < 1:
-        raise ValueError(f"bins must be >= 1, got {bins}")
-    edges = np.linspace(0.0, 0.5 * np.pi, int(bins) + 1)
+    bins = _v.whole("bins", bins, minimum=1)
+    edges = np.linspace(0.0, 0.5 * np.pi, bins + 1)
     counts, _ = np.histogram(theta, edges)
     omega = np.cos(edges[:-1]) - np.cos(edges[1:])
     return 0.5 * (edges[1:] + edges[:-1]), counts / (len(theta) * omega), edges
@@ -522,14 +548,19 @@ def projected_orientation_distribution(normals, *, plane=(0, 2), bins: int = 36)
     the normals projected on ``plane`` (components; default x-z), over [0, 2 pi), both n and
     -n counted. Normalised to mean 1. Returns ``(centres, density, edges)``."""
     n = _unit_normals("normals", normals)
-    a, b = plane
-    if {a, b} - {0, 1, 2} or a == b:
+    try:
+        a, b = plane
+        a, b = _v.axis("plane", a), _v.axis("plane", b)
+    except (TypeError, ValueError):
+        raise ValueError(f"plane must be two distinct axes in 0..2, got {plane!r}") from None
+    if a == b:
         raise ValueError(f"plane must be two distinct axes in 0..2, got {plane!r}")
+    bins = _v.whole("bins", bins, minimum=1)
     ang = np.arctan2(n[:, b], n[:, a]) % (2 * np.pi)
     ang = np.concatenate([ang, (ang + np.pi) % (2 * np.pi)])
-    edges = np.linspace(0.0, 2 * np.pi, int(bins) + 1)
+    edges = np.linspace(0.0, 2 * np.pi, bins + 1)
     counts, _ = np.histogram(ang, edges)
-    return 0.5 * (edges[1:] + edges[:-1]), counts * int(bins) / len(ang), edges
+    return 0.5 * (edges[1:] + edges[:-1]), counts * bins / len(ang), edges
 
 
 def plot_orientation(normals_sets, *, labels=None, axis: int = 2, bins: int = 18, ax=None):
@@ -562,15 +593,20 @@ def plot_orientation(normals_sets, *, labels=None, axis: int = 2, bins: int = 18
 
 # ====================================================================== topology
 def _pairs(i, j, n_particles):
-    i = _array("i", i, (-1,), dtype=np.int64, allow_empty=True)
-    j = _array("j", j, (-1,), dtype=np.int64, allow_empty=True)
+    i = _indices("i", i)
+    j = _indices("j", j)
     _same_length(i=i, j=j)
-    n = int(n_particles)
-    if n <= 0:
-        raise ValueError(f"n_particles must be > 0, got {n_particles}")
+    n = _n_particles(n_particles)
     if len(i) and (min(i.min(), j.min()) < 0 or max(i.max(), j.max()) >= n):
         raise ValueError(f"i, j: indices outside 0..{n - 1}")
     return i, j, n
+
+
+def _n_particles(n_particles) -> int:
+    try:
+        return _v.whole("n_particles", n_particles, minimum=1)
+    except ValueError:
+        raise ValueError(f"n_particles must be > 0 (a whole number), got {n_particles!r}") from None
 
 
 def bonds_per_particle(i, j, n_particles) -> np.ndarray:
@@ -586,6 +622,7 @@ def coordination(i, j, n_particles, *, distribution: bool = False):
     With ``distribution=True`` also return ``(k, P(k))``: the probability that a particle has
     k pairs, k = 0..max (seed 004 figs. 8, 18).
     """
+    distribution = _v.flag("distribution", distribution)
     counts = bonds_per_particle(i, j, n_particles)
     z = 2.0 * len(np.asarray(i)) / len(counts)
     if not distribution:
@@ -611,11 +648,12 @@ def mechanical_coordination(i, j, n_particles, *, min_contacts: int = 2) -> dict
     ``n_contacts`` (remaining).
     """
     i, j, n = _pairs(i, j, n_particles)
+    min_contacts = _v.whole("min_contacts", min_contacts, minimum=1)
     alive = np.ones(n, bool)
     keep = np.ones(len(i), bool)
     while True:
         deg = np.bincount(i[keep], minlength=n) + np.bincount(j[keep], minlength=n)
-        rattle = alive & (deg < int(min_contacts))
+        rattle = alive & (deg < min_contacts)
         if not rattle.any():
             break
         alive &= ~rattle
@@ -643,8 +681,9 @@ def floaters_fraction(i, j, n_particles, *, min_contacts: int = 1) -> float:
     """Fraction P0 of floaters (seed 002 fig. 5; seed 004 fig. 18 "0 coordination"):
     particles with fewer than ``min_contacts`` solid contacts (default 1: no contact at all).
     Pass the solid-contact pairs."""
+    min_contacts = _v.whole("min_contacts", min_contacts, minimum=1)
     counts = bonds_per_particle(i, j, n_particles)
-    return float(np.mean(counts < int(min_contacts)))
+    return float(np.mean(counts < min_contacts))
 
 
 def scene_coordination(scene) -> dict:
@@ -728,6 +767,7 @@ def normalised_normal_displacement(branch_a, branch_b, strain, *, min_affine=0.0
     na = la / len_a[:, None]
     du = len_a - np.linalg.norm(lb, axis=1)
     affine = np.einsum("ij,ci,cj->c", eps, la, na)
+    min_affine = _positive("min_affine", min_affine, allow_zero=True)
     with np.errstate(divide="ignore", invalid="ignore"):
         out = du / affine
     out[np.abs(affine) <= min_affine] = np.nan
@@ -739,16 +779,20 @@ def interactions_normal_displacement(inter_a, inter_b, strain, *, kind="contact"
     sets (matched by :func:`match_interactions`, selected by ``kind`` in state ``a``), for the
     macroscopic strain increment ``strain`` (3, 3) between them, compression positive (e.g.
     :math:`-(\mathrm{sym}(H_b H_a^{-1}) - I)` from two periodic cell matrices). Pairs with
-    :math:`|\varepsilon : l n| < ` ``rel_min`` :math:`\|\varepsilon\|_{max} |l|` are dropped.
+    :math:`|\varepsilon : l n| < ` ``rel_min`` :math:`\|\varepsilon\|_{max} |l|` are dropped
+    (``rel_min`` >= 0; ``strain`` finite and not all zero).
 
     Returns ``(dun, rows_a)``: (K,) values and their rows in ``inter_a``.
     """
+    rel_min = _positive("rel_min", rel_min, allow_zero=True)
     ra, rb = match_interactions(inter_a, inter_b, kind=kind)
     if len(ra) == 0:
         raise ValueError("inter_b: no pair of inter_a is present in inter_b")
     la = np.asarray(inter_a["branch"], float)[ra]
     lb = np.asarray(inter_b["branch"], float)[rb]
     eps = _array("strain", strain, (3, 3))
+    if not np.any(eps):
+        raise ValueError("strain: a zero strain increment has no affine displacement (dUn*)")
     d = normalised_normal_displacement(la, lb, eps)
     small = np.abs(np.einsum("ij,ci,cj->c", eps, la, la)) / np.linalg.norm(la, axis=1)
     keep = np.isfinite(d) & (small >= rel_min * np.abs(eps).max() * np.linalg.norm(la, axis=1))
@@ -775,8 +819,7 @@ def capillary_anisotropy(stress_capillary, axis: int = 2) -> float:
     convention (the ratio does not depend on it).
     """
     s = _sym(_array("stress_capillary", stress_capillary, (3, 3)))
-    if axis not in (0, 1, 2):
-        raise ValueError(f"axis must be 0, 1 or 2, got {axis!r}")
+    axis = _axis(axis)
     lat = [k for k in range(3) if k != axis]
     s1, s2 = s[axis, axis], 0.5 * (s[lat[0], lat[0]] + s[lat[1], lat[1]])
     if s1 + s2 == 0:
@@ -871,35 +914,44 @@ def mohr_coulomb_kf(sigma1, sigma3) -> MohrCoulombFit:
 
 def _series(strain, values):
     e = _array("strain", strain, (-1,))
-    v = np.asarray(values, float)
-    if v.ndim == 0 or v.shape[0] != len(e):
-        raise ValueError(f"values: first dimension {v.shape[:1]} does not match strain ({len(e)})")
-    if not np.all(np.isfinite(v)):
+    vals = _array("values", values, None, allow_empty=True)
+    if vals.ndim == 0 or vals.shape[0] != len(e):
+        raise ValueError(
+            f"values: first dimension {vals.shape[:1]} does not match strain ({len(e)})"
+        )
+    if not np.all(np.isfinite(vals)):
         raise ValueError("values: contains NaN or inf")
-    return e, v
+    return e, vals
 
 
 def steady_state(strain, values, window=(0.35, 0.5)):
     """Mean and standard deviation of ``values`` over the strain ``window`` (inclusive),
     e.g. axial strain 0.35-0.5 as in seed 002. ``values`` (n,) or (n, ...) (stress tensors).
-    Returns ``(mean, std, count)``."""
-    e, v = _series(strain, values)
-    lo, hi = float(window[0]), float(window[1])
+    ``window`` is a (low, high) pair of finite numbers. Returns ``(mean, std, count)``."""
+    e, vals = _series(strain, values)
+    try:
+        if isinstance(window, (str, bytes)) or len(window) != 2:
+            raise ValueError
+        lo, hi = _v.number("window", window[0]), _v.number("window", window[1])
+    except (TypeError, ValueError):
+        raise ValueError(
+            f"window must be a (low, high) pair of finite strains, got {window!r}"
+        ) from None
     sel = (e >= lo) & (e <= hi)
     if not sel.any():
         raise ValueError(f"window: no sample with strain in [{lo}, {hi}]")
-    return v[sel].mean(axis=0), v[sel].std(axis=0), int(sel.sum())
+    return vals[sel].mean(axis=0), vals[sel].std(axis=0), int(sel.sum())
 
 
 def peak(strain, values, key=None):
     """Peak state: ``(strain_at_peak, value_at_peak, index)`` of the maximum of ``key(values)``
     (default: the values themselves, which must then be 1-D), e.g. key = q/p."""
-    e, v = _series(strain, values)
-    k = v if key is None else np.asarray(key(v), float)
+    e, vals = _series(strain, values)
+    k = vals if key is None else np.asarray(key(vals), float)
     if k.ndim != 1:
         raise ValueError("values: pass 1-D values or a key returning one number per sample")
     idx = int(np.argmax(k))
-    return float(e[idx]), v[idx], idx
+    return float(e[idx]), vals[idx], idx
 
 
 def bishop_chi(cohesion, suction, phi):
@@ -950,7 +1002,10 @@ def effective_stress_cohesion(q_cap, p_cap, mu_dry):
     ``q_cap`` signed (sigma1 - sigma3 of the capillary stress, axial minus lateral) and
     ``p_cap`` [Pa], compression positive (p_cap < 0 for attractive bridges).
     """
-    mu = float(_array("mu_dry", mu_dry, None))
+    mu_a = _array("mu_dry", mu_dry, None)
+    if mu_a.ndim != 0:
+        raise ValueError(f"mu_dry must be a scalar, got shape {mu_a.shape}")
+    mu = float(mu_a)
     if not 0 < mu < 3:
         raise ValueError(f"mu_dry must be in (0, 3), got {mu}")
     phi = math.asin(3 * mu / (6 + mu))
@@ -965,30 +1020,39 @@ def rumpf_tensile_strength(solid_fraction, coordination, force, diameter):
     .. math:: \sigma_t = \frac{\phi Z F}{\pi d^2}
 
     ``solid_fraction`` phi = 1 - porosity, ``coordination`` Z (bonds per particle),
-    ``force`` F [N] per bond, ``diameter`` d [m]. Returns [Pa] (tension positive). Equals the
+    ``force`` F [N] per bond, ``diameter`` d [m]; phi in (0, 1), Z >= 0, F >= 0 (the bond's
+    tensile force magnitude), d > 0, all finite. Returns [Pa] (tension positive). Equals the
     mean Love-Weber stress of the bonds (:func:`love_weber_mean_stress`) when all bonds are at
     contact with branch length d."""
     phi = _array("solid_fraction", solid_fraction, None)
     if np.any((phi <= 0) | (phi >= 1)):
         raise ValueError("solid_fraction must be in (0, 1)")
+    z = _array("coordination", coordination, None)
+    if np.any(z < 0):
+        raise ValueError("coordination must be >= 0")
+    f = _array("force", force, None)
+    if np.any(f < 0):
+        raise ValueError("force must be >= 0 (the bond's tensile force magnitude [N])")
     d = _array("diameter", diameter, None)
     if np.any(d <= 0):
         raise ValueError("diameter must be > 0")
-    return (
-        phi
-        * _array("coordination", coordination, None)
-        * _array("force", force, None)
-        / (np.pi * d**2)
-    )
+    return phi * z * f / (np.pi * d**2)
 
 
 def rumpf_tensile_strength_porosity(porosity, force, diameter):
     r"""Rumpf's short form with :math:`Z\varepsilon \approx \pi`:
-    :math:`\sigma_t \approx \frac{1-\varepsilon}{\varepsilon} \frac{F}{d^2}` [Pa]."""
+    :math:`\sigma_t \approx \frac{1-\varepsilon}{\varepsilon} \frac{F}{d^2}` [Pa];
+    porosity in (0, 1), force F >= 0 [N], diameter d > 0 [m], all finite."""
     e = _array("porosity", porosity, None)
     if np.any((e <= 0) | (e >= 1)):
         raise ValueError("porosity must be in (0, 1)")
-    return (1 - e) / e * _array("force", force, None) / _array("diameter", diameter, None) ** 2
+    f = _array("force", force, None)
+    if np.any(f < 0):
+        raise ValueError("force must be >= 0 (the bond's tensile force magnitude [N])")
+    d = _array("diameter", diameter, None)
+    if np.any(d <= 0):
+        raise ValueError("diameter must be > 0")
+    return (1 - e) / e * f / d**2
 
 
 def tensile_strength_polydisperse(
@@ -1007,7 +1071,8 @@ def tensile_strength_polydisperse(
     (-> :math:`\phi Z\kappa/(4\pi R)` = Rumpf when monodisperse). Otherwise pass the bond
     ``force`` (Nb,) [N] and optionally ``length`` (Nb,) [m] (default R_i + R_j).
 
-    ``radii`` (N,) [m]; ``i``, ``j`` (Nb,) bonded pairs; ``solid_fraction`` phi.
+    ``radii`` (N,) [m] > 0; ``i``, ``j`` (Nb,) bonded pairs (whole-number indices);
+    ``solid_fraction`` phi in (0, 1); ``kappa`` > 0, ``force`` >= 0, ``length`` > 0.
     """
     r = _array("radii", radii, (-1,))
     if np.any(r <= 0):
@@ -1015,16 +1080,20 @@ def tensile_strength_polydisperse(
     ii, jj, n = _pairs(i, j, len(r))
     if len(ii) == 0:
         raise ValueError("i: empty bond set, no tensile strength")
-    phi = float(solid_fraction)
+    phi = _v.real("solid_fraction", solid_fraction)
     if not 0 < phi < 1:
         raise ValueError(f"solid_fraction must be in (0, 1), got {solid_fraction}")
     if (kappa is None) == (force is None):
         raise ValueError("pass exactly one of kappa or force")
     lb = r[ii] + r[jj] if length is None else _array("length", length, (len(ii),))
+    if np.any(lb <= 0):
+        raise ValueError("length must be > 0")
     if kappa is not None:
         fb = _positive("kappa", kappa) * np.sqrt(r[ii] * r[jj])
     else:
         fb = _array("force", force, (len(ii),))
+        if np.any(fb < 0):
+            raise ValueError("force must be >= 0 (the bond's tensile force magnitude [N])")
     z = 2.0 * len(ii) / n
     return phi * z / (8 * np.pi) * float(np.mean(fb * lb)) / float(np.mean(r**3))
 

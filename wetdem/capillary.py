@@ -75,6 +75,7 @@ from pathlib import Path
 import numpy as np
 
 from . import _core
+from . import _validate as _v
 
 _cc = _core.capillary
 
@@ -195,10 +196,11 @@ def set_cache_dir(path: str | os.PathLike | None) -> None:
     """Enable (path) or disable (None) the on-disk cache of the interpolation tables.
 
     Files are named by a hash of the wetdem version, table format, grid and contact angle.
-    The environment variable ``WETDEM_CACHE_DIR`` sets it at import.
+    The environment variable ``WETDEM_CACHE_DIR`` sets it at import. ``path``: a str, an
+    ``os.PathLike`` or None.
     """
     global _CACHE_DIR
-    _CACHE_DIR = None if path is None else Path(path)
+    _CACHE_DIR = None if path is None else _v.path("path", path)
 
 
 def _table_key(theta: float, resolution: str) -> str:
@@ -215,12 +217,19 @@ def _table_key(theta: float, resolution: str) -> str:
 def get_table(contact_angle: float = 0.0, resolution: str = "default"):
     """The exact-solution table for one contact angle [rad], built on first use and cached.
 
+    ``contact_angle`` is a real number in [0, pi/2) (the range of the exact solver, as in
+    :func:`evaluate`); ``resolution`` one of :data:`RESOLUTIONS`. A table in which any node
+    of the exact solution failed is refused (ValueError) rather than returned with NaN
+    nodes; a cached file holding such nodes is rebuilt.
+
     Building takes ~0.1-2 s (2 cores; see benchmarks/CAPILLARY_RESULTS.md). Returns the
     compiled ``YLTable`` (read-only).
     """
-    if resolution not in RESOLUTIONS:
+    if not isinstance(resolution, str) or resolution not in RESOLUTIONS:
         raise ValueError(f"resolution must be one of {sorted(RESOLUTIONS)}, got {resolution!r}")
-    theta = float(contact_angle)
+    theta = _v.in_range(
+        "contact_angle", _v.real("contact_angle", contact_angle), 0.0, np.pi / 2, hi_open=True
+    )
     key = (resolution, theta)
     with _LOCK:
         tab = _TABLES.get(key)
@@ -235,6 +244,8 @@ def get_table(contact_angle: float = 0.0, resolution: str = "default"):
                 try:
                     with np.load(path) as z:
                         tab = _cc.YLTable(theta, nu, nr, ne, *dom, z["values"], z["log_rupture"])
+                    if tab.failures:  # NaN nodes in the file: as corrupt, rebuild
+                        tab = None
                 except Exception:  # corrupt or stale file: rebuild
                     tab = None
         if tab is None:
@@ -242,9 +253,10 @@ def get_table(contact_angle: float = 0.0, resolution: str = "default"):
             tab = _cc.YLTable(theta, nu, nr, ne, *dom)
             _TABLE_BUILD_SECONDS[key] = time.perf_counter() - t0
             if tab.failures:
-                warnings.warn(
-                    f"young_laplace_table: {tab.failures} table nodes failed for theta={theta}",
-                    stacklevel=3,
+                raise ValueError(
+                    f"contact_angle: the young_laplace_table for contact_angle = {theta} rad "
+                    f"({resolution}) has {tab.failures} failed nodes of the exact solution; "
+                    "it is not used (use the exact law 'young_laplace')"
                 )
             if path is not None:
                 path.parent.mkdir(parents=True, exist_ok=True)
@@ -255,11 +267,23 @@ def get_table(contact_angle: float = 0.0, resolution: str = "default"):
         return tab
 
 
+def _scalar(name: str, x) -> float:
+    """A real scalar parameter (a ValueError naming it for anything else, as _as_float)."""
+    try:
+        return _v.real(name, x)
+    except TypeError as exc:
+        raise ValueError(f"{name} must be a real number, got {x!r}") from exc
+
+
 def _as_float(name: str, x) -> np.ndarray:
+    if isinstance(x, (str, bytes)):
+        raise ValueError(f"{name} must be a real number or array, got {x!r}")
     try:
         a = np.asarray(x, dtype=np.float64)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"{name} must be a real number or array") from exc
+    if np.asarray(x).dtype.kind in "bcSUO" and a.size:
+        raise ValueError(f"{name} must be a real number or array, got {x!r}")
     if not np.all(np.isfinite(a)):
         raise ValueError(f"{name} must be finite (got NaN or inf)")
     return a
@@ -414,7 +438,7 @@ def evaluate(
         out = _cc.young_laplace(a, b, d, c, g, t)
     elif law == "young_laplace_table":
         res = "default" if resolution is None else resolution
-        if res not in RESOLUTIONS:
+        if not isinstance(res, str) or res not in RESOLUTIONS:
             raise ValueError(f"resolution must be one of {sorted(RESOLUTIONS)}, got {res!r}")
         uniq = np.unique(t)
         if uniq.size == 1:
@@ -429,14 +453,14 @@ def evaluate(
                 for k, v in part.items():
                     out[k][m] = v
     elif law == "richefeu":
-        cst = 0.9 if decay_constant is None else float(decay_constant)
+        cst = 0.9 if decay_constant is None else _scalar("decay_constant", decay_constant)
         if not np.isfinite(cst) or cst <= 0:
             raise ValueError("decay_constant must be a finite number > 0")
         out = _cc.richefeu(a, b, d, c, g, t, cst)
     elif law == "constant":
         if force is None or max_distance is None:
             raise ValueError("the 'constant' law needs force= [N] and max_distance= [m]")
-        f0, dmax = float(force), float(max_distance)
+        f0, dmax = _scalar("force", force), _scalar("max_distance", max_distance)
         if not np.isfinite(f0) or f0 < 0:
             raise ValueError("force must be finite and >= 0")
         if not np.isfinite(dmax) or dmax < 0:
@@ -563,9 +587,11 @@ class LawChoice:
 
 def _range(name, x, lo_min=None, hi_max=None, positive=False):
     try:
-        lo, hi = (float(x[0]), float(x[1]))
+        if isinstance(x, (str, bytes)) or len(x) != 2:
+            raise ValueError
+        lo, hi = (_v.real(name, x[0]), _v.real(name, x[1]))
     except (TypeError, IndexError, ValueError) as exc:
-        raise ValueError(f"{name} must be a (low, high) pair") from exc
+        raise ValueError(f"{name} must be a (low, high) pair of numbers, got {x!r}") from exc
     if not (np.isfinite(lo) and np.isfinite(hi)) or lo > hi:
         raise ValueError(f"{name} must be finite with low <= high, got {(lo, hi)}")
     if lo_min is not None and lo < lo_min:
@@ -768,7 +794,7 @@ def choose_law(
     Parameters
     ----------
     tolerance : float
-        Largest acceptable relative error (> 0).
+        Largest acceptable relative error (finite, > 0).
     suction : (low, high) [Pa]
         Suction range of the scene; suction control only (log-uniform sampling).
     volume : (low, high) [m^3]
@@ -799,10 +825,10 @@ def choose_law(
         predict beyond the exact rupture are not tested.
     surface_tension : float [N/m]
     n_samples : int
-        Sample size (corners of the range box included; 300 takes ~1 s: two exact solves per
-        point).
+        Sample size, a whole number >= 1 (corners of the range box included; 300 takes ~1 s:
+        two exact solves per point).
     seed : int
-        Random seed of the sample.
+        Random seed of the sample, a whole number >= 0.
     speed : {"benchmark", "measure"}
         Cost per bridge: ``"benchmark"`` uses :data:`BENCHMARK_NS` (C++ ``eval()`` alone,
         one thread, benchmarks/CAPILLARY_RESULTS.md); ``"measure"`` times :func:`evaluate`
@@ -821,17 +847,22 @@ def choose_law(
     ValueError
         Bad arguments.
     """
-    tol = float(tolerance)
+    tol = _scalar("tolerance", tolerance)
     if not np.isfinite(tol) or tol <= 0:
         raise ValueError(f"tolerance must be a finite number > 0, got {tolerance!r}")
-    if control not in ("suction", "volume"):
+    if not isinstance(control, str) or control not in ("suction", "volume"):
         raise ValueError(f"control must be 'suction' or 'volume', got {control!r}")
-    quantities = (quantity,) if isinstance(quantity, str) else tuple(quantity)
-    if not quantities or any(q not in ("force", "volume") for q in quantities):
+    try:
+        quantities = (quantity,) if isinstance(quantity, str) else tuple(quantity)
+    except TypeError:
+        quantities = ()
+    if not quantities or any(
+        not isinstance(q, str) or q not in ("force", "volume") for q in quantities
+    ):
         raise ValueError(f"quantity must be 'force', 'volume' or a tuple of them, got {quantity!r}")
     if control == "volume" and "volume" in quantities:
         raise ValueError("quantity 'volume': volume-controlled laws take the volume as given")
-    if speed not in ("benchmark", "measure"):
+    if not isinstance(speed, str) or speed not in ("benchmark", "measure"):
         raise ValueError(f"speed must be 'benchmark' or 'measure', got {speed!r}")
     if control == "suction":
         if suction is None or volume is not None:
@@ -848,15 +879,14 @@ def choose_law(
     if th[1] >= np.pi / 2:
         raise ValueError("contact_angle must be below pi/2")
     gp = _range("gap", gap, lo_min=0.0, hi_max=1.0)
-    gamma = float(surface_tension)
+    gamma = _scalar("surface_tension", surface_tension)
     if not np.isfinite(gamma) or gamma <= 0:
         raise ValueError("surface_tension must be > 0")
-    n = int(n_samples)
-    if n < 1:
-        raise ValueError("n_samples must be >= 1")
+    n = _v.whole("n_samples", n_samples, minimum=1)
+    seed = _v.whole("seed", seed, minimum=0)  # an int: the sample is memoised by it
 
     measured, smp, dropped = _measure(
-        ctl, rad, ratio, th, control, quantities, gp, gamma, n, int(seed), speed
+        ctl, rad, ratio, th, control, quantities, gp, gamma, n, seed, speed
     )
     rows = [{**c, "passes": bool(c["max_error"] <= tol)} for c in measured]
     ok = [c for c in rows if c["passes"]]

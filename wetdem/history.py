@@ -46,6 +46,8 @@ import math
 
 import numpy as np
 
+from . import _validate as _v
+
 UNITS = {
     "step": "1",
     "time": "s",
@@ -86,16 +88,18 @@ def boundary_matrix(scene) -> np.ndarray:
 
 
 def invariants(stress) -> tuple[float, float]:
-    """(p, q) = (tr/3, sqrt(3 J2)) of a (3, 3) tensor [Pa]."""
-    s = np.asarray(stress, float)
+    """(p, q) = (tr/3, sqrt(3 J2)) of a (3, 3) tensor [Pa] (finite)."""
+    s = _v.array("stress", stress, (3, 3))
     p = float(np.trace(s)) / 3.0
     d = s - p * np.eye(3)
     return p, float(math.sqrt(1.5 * float(np.sum(d * d))))
 
 
 def axial_deviator(stress, axis: int = 2) -> float:
-    """Signed deviator :math:`\\sigma_{aa} - (\\sigma_{bb} + \\sigma_{cc}) / 2` [Pa]."""
-    s = np.asarray(stress, float)
+    """Signed deviator :math:`\\sigma_{aa} - (\\sigma_{bb} + \\sigma_{cc}) / 2` [Pa] of a
+    finite (3, 3) ``stress`` along ``axis`` (0, 1 or 2)."""
+    s = _v.array("stress", stress, (3, 3))
+    axis = _v.axis("axis", axis)
     others = [k for k in range(3) if k != axis]
     return float(s[axis, axis] - 0.5 * (s[others[0], others[0]] + s[others[1], others[1]]))
 
@@ -106,17 +110,16 @@ class History:
     Parameters
     ----------
     reference : (3, 3) array, optional
-        Boundary matrix (:func:`boundary_matrix`) of the zero-strain state; default the scene's
+        Boundary matrix (:func:`boundary_matrix`) of the zero-strain state [m]: finite, with
+        a positive determinant (a right-handed, non-degenerate boundary); default the scene's
         at the first record.
     axis : int
         Axis of ``axial_strain`` and ``deviator`` (0, 1, 2).
     """
 
     def __init__(self, reference=None, axis: int = 2):
-        if axis not in (0, 1, 2):
-            raise ValueError(f"axis must be 0, 1 or 2, got {axis!r}")
-        self.axis = int(axis)
-        self.reference = None if reference is None else np.array(reference, dtype=float)
+        self.axis = _v.axis("axis", axis)
+        self.reference = None if reference is None else _reference(reference)
         self._rows: list[dict] = []
 
     # ------------------------------------------------------------------ filling
@@ -246,7 +249,7 @@ class History:
         """Write to HDF5 (``.h5``/``.hdf5``, units as attributes) or CSV (``.csv``)."""
         from . import io
 
-        p = str(path)
+        p = str(_v.path("path", path))
         units = {k: UNITS[k] for k in self.keys() if k in UNITS}
         if p.endswith((".h5", ".hdf5")):
             io.write_history_h5(path, self.as_dict(), units=units)
@@ -261,8 +264,21 @@ class History:
 
     @classmethod
     def from_state(cls, state: dict) -> History:
+        """The History of :meth:`state` (a dict with ``axis``, ``reference`` and ``rows``)."""
+        if not isinstance(state, dict):
+            raise TypeError(
+                f"state must be a dict from History.state(), got {type(state).__name__}"
+            )
+        missing = [k for k in ("axis", "reference", "rows") if k not in state]
+        if missing:
+            raise ValueError(f"state: missing {missing} (not a History.state() dict)")
+        rows = state["rows"]
+        if not isinstance(rows, (list, tuple)) or not all(isinstance(r, dict) for r in rows):
+            raise ValueError("state['rows'] must be a list of record dicts")
+        if rows and any(set(r) != set(rows[0]) for r in rows):
+            raise ValueError("state['rows']: the records have different fields")
         h = cls(state["reference"], state["axis"])
-        h._rows = list(state["rows"])
+        h._rows = list(rows)
         return h
 
     def plot(self, x: str = "axial_strain", y=("deviator",), *, ax=None, scale=None, **kw):
@@ -299,9 +315,14 @@ class History:
 def inertial_number(scene, p=None, rate=None) -> float:
     r"""Inertial number :math:`I = \dot\varepsilon\, \bar d \sqrt{\rho / p}` at mean stress
     ``p`` (default: the current Love mean stress) for the strain rate ``rate`` [1/s] (default:
-    the largest entry of a periodic cell's velocity gradient; NaN for walls); NaN when p <= 0."""
+    the largest entry of a periodic cell's velocity gradient; NaN for walls); NaN when p <= 0.
+    A given ``p`` [Pa] must be a finite number, a given ``rate`` a finite number >= 0."""
     if p is None:
         p = float(np.trace(scene.stress())) / 3.0
+    else:
+        p = _v.number("p", p)
+    if rate is not None:
+        rate = _v.positive("rate", _v.real("rate", rate), allow_zero=True)
     if rate is None:
         if not scene.periodic:
             return math.nan
@@ -310,3 +331,16 @@ def inertial_number(scene, p=None, rate=None) -> float:
         return math.nan
     d = 2.0 * float(np.mean(scene.radii))
     return float(rate) * d * math.sqrt(scene.material.density / p)
+
+
+def _reference(reference) -> np.ndarray:
+    """A finite (3, 3) boundary matrix with det > 0 (relative to its scale)."""
+    h = _v.array("reference", reference, (3, 3))
+    det = float(np.linalg.det(h))
+    scale = float(np.prod(np.linalg.norm(h, axis=0)))
+    if not det > 1e-12 * scale:
+        raise ValueError(
+            "reference must be a non-degenerate, right-handed (3, 3) boundary matrix "
+            f"(det > 0), got det = {det:.3g}"
+        )
+    return h.copy()

@@ -27,6 +27,8 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
+from . import _validate as _v
+
 __all__ = [
     "write_vtu",
     "write_interactions_vtu",
@@ -65,9 +67,25 @@ _VTK_TYPES = {
 
 # ---------------------------------------------------------------------------- helpers
 def _check_choice(name, value, choices):
-    if value not in choices:
-        raise ValueError(f"{name} must be one of {list(choices)}, got {value!r}")
-    return value
+    return _v.choice(name, value, choices)
+
+
+_SCENE_ATTRS = ("n", "positions", "radii", "periodic", "time", "step", "interactions")
+
+
+def _check_scene(scene, name="scene"):
+    """A wetdem.Scene, or an object with its attributes (a wrapper around one)."""
+    from .scene import Scene
+
+    if not isinstance(scene, Scene) and not all(hasattr(scene, a) for a in _SCENE_ATTRS):
+        raise TypeError(f"{name} must be a wetdem.Scene, got {type(scene).__name__}")
+    return scene
+
+
+def _not_valid(path, what, exc) -> ValueError:
+    """The error for a file that cannot be parsed: names the path and what it should be."""
+    detail = f": {type(exc).__name__}: {exc}" if exc is not None else ""
+    return ValueError(f"path: {str(path)!r} is not a valid {what}{detail}")
 
 
 def _check_path(name, path) -> Path:
@@ -86,7 +104,8 @@ def _atomic_write_text(path: Path, text: str) -> None:
 def bridge_counts(interactions: dict, n: int) -> np.ndarray:
     """(n,) int32 number of liquid bridges touching each particle.
 
-    Counts the rows of ``interactions`` (as from :meth:`wetdem.Scene.interactions`) with
+    ``n`` is the number of particles, a whole number larger than every index in ``i`` and
+    ``j``. Counts the rows of ``interactions`` (as from :meth:`wetdem.Scene.interactions`) with
     ``bridge`` true at both ends ``i`` and ``j``; a bridge between a particle and its own
     periodic image counts twice for that particle (two bridge ends).
     """
@@ -94,14 +113,40 @@ def bridge_counts(interactions: dict, n: int) -> np.ndarray:
 
 
 def contact_counts(interactions: dict, n: int) -> np.ndarray:
-    """(n,) int32 number of solid contacts (``in_contact`` rows) touching each particle."""
+    """(n,) int32 number of solid contacts (``in_contact`` rows) touching each particle
+    (``n`` as in :func:`bridge_counts`)."""
     return _end_counts(interactions, n, "in_contact")
 
 
 def _end_counts(inter, n, flag):
-    mask = np.asarray(inter[flag], dtype=bool)
-    i = np.asarray(inter["i"])[mask]
-    j = np.asarray(inter["j"])[mask]
+    n = _v.whole("n", n, minimum=0)
+    if not isinstance(inter, dict):
+        raise TypeError(
+            f"interactions must be a Scene.interactions() dict, got {type(inter).__name__}"
+        )
+    for key in ("i", "j", flag):
+        if key not in inter:
+            raise ValueError(f"interactions: no {key!r} entry (not a Scene.interactions() dict)")
+    i_all, j_all = np.asarray(inter["i"]), np.asarray(inter["j"])
+    mask = np.asarray(inter[flag])
+    if (
+        i_all.ndim != 1
+        or i_all.shape != j_all.shape
+        or mask.shape != i_all.shape
+        or (i_all.size and (i_all.dtype.kind not in "iu" or j_all.dtype.kind not in "iu"))
+    ):
+        raise ValueError(
+            "interactions: 'i', 'j' and the flags must be 1-D integer arrays of one length"
+        )
+    if i_all.size:
+        lo, hi = int(min(i_all.min(), j_all.min())), int(max(i_all.max(), j_all.max()))
+        if lo < 0 or hi >= n:
+            raise ValueError(
+                f"n = {n} does not cover the particle indices of interactions "
+                f"(they span {lo}..{hi})"
+            )
+    mask = mask.astype(bool)
+    i, j = i_all[mask], j_all[mask]
     counts = np.bincount(i, minlength=n) + np.bincount(j, minlength=n)
     return counts.astype(np.int32)
 
@@ -111,9 +156,7 @@ class _VTUWriter:
 
     def __init__(self, encoding: str, compress: bool = False):
         self.encoding = _check_choice("encoding", encoding, _ENCODINGS)
-        if not isinstance(compress, (bool, np.bool_)):
-            raise TypeError(f"compress must be True or False, got {compress!r}")
-        self.compress = bool(compress)
+        self.compress = _v.flag("compress", compress)
         self.blocks: list[bytes] = []  # appended blocks (raw encoding)
         self.offset = 0
 
@@ -232,6 +275,7 @@ def write_vtu(scene, path, *, encoding: str = "raw", compress: bool = False) -> 
 
     Returns the path written.
     """
+    _check_scene(scene)
     path = _check_path("path", path)
     w = _VTUWriter(encoding, compress)
     n = scene.n
@@ -264,6 +308,7 @@ def write_vtu(scene, path, *, encoding: str = "raw", compress: bool = False) -> 
 def interaction_endpoints(scene, inter: dict) -> tuple[np.ndarray, np.ndarray]:
     """Line ends (P, 3) [m] of interactions: centre of i, and centre of j's periodic image
     ``x_j + h @ image`` (``h`` = :attr:`wetdem.Scene.cell_matrix`; wall scenes: ``x_j``)."""
+    _check_scene(scene)
     x = np.asarray(scene.positions, dtype=float)
     i = np.asarray(inter["i"], dtype=np.int64)
     j = np.asarray(inter["j"], dtype=np.int64)
@@ -315,6 +360,7 @@ def write_interactions_vtu(
     compress : bool
         zlib-compressed data arrays (see :func:`write_vtu`).
     """
+    _check_scene(scene)
     which = _check_choice("which", which, _WHICH)
     path = _check_path("path", path)
     w = _VTUWriter(encoding, compress)
@@ -365,6 +411,7 @@ def domain_corners(scene) -> np.ndarray:
     """(8, 3) corners [m] of the periodic cell (origin 0, edges the columns of
     ``cell_matrix``) or of the wall box; corner k has fractional coordinates
     ``(k & 1, k >> 1 & 1, k >> 2 & 1)``."""
+    _check_scene(scene)
     frac = np.array([[k & 1, (k >> 1) & 1, (k >> 2) & 1] for k in range(8)], dtype=float)
     if scene.periodic:
         return frac @ np.asarray(scene.cell_matrix, dtype=float).T
@@ -377,6 +424,7 @@ def write_domain_vtu(scene, path, *, encoding: str = "raw", compress: bool = Fal
 
     Field data: ``TimeValue`` [s], ``step``, ``volume`` [m^3], ``periodic`` (0/1).
     ``encoding``, ``compress``: as in :func:`write_vtu`."""
+    _check_scene(scene)
     path = _check_path("path", path)
     w = _VTUWriter(encoding, compress)
     field = _frame_field(scene)
@@ -446,7 +494,7 @@ class VTKSeries:
             _check_choice("which", which, _WHICH)
         self.prefix = prefix
         self.which = which
-        self.domain = bool(domain)
+        self.domain = _v.flag("domain", domain)
         self.encoding = _check_choice("encoding", encoding, _ENCODINGS)
         _VTUWriter(encoding, compress)  # validates compress
         self.compress = bool(compress)
@@ -483,6 +531,7 @@ class VTKSeries:
         the previous frame's (ParaView orders and identifies frames by time)."""
         if self.closed:
             raise ValueError("VTKSeries.write: the series is closed")
+        _check_scene(scene)
         t = float(scene.time)
         if len(self) and not t > self.times[-1]:
             raise ValueError(
@@ -533,8 +582,21 @@ class VTKSeries:
 def _read_pvd(path: Path) -> list[tuple[float, str]]:
     import xml.etree.ElementTree as ET
 
-    root = ET.parse(path).getroot()
-    return [(float(d.get("timestep")), d.get("file")) for d in root.iter("DataSet")]
+    what = "ParaView collection (.pvd)"
+    try:
+        root = ET.parse(path).getroot()
+        frames = [(float(d.get("timestep")), d.get("file")) for d in root.iter("DataSet")]
+    except (ET.ParseError, UnicodeDecodeError, TypeError, ValueError) as exc:
+        raise _not_valid(path, what, exc) from None
+    if root.tag != "VTKFile" or any(not isinstance(f, str) or not f for _, f in frames):
+        raise _not_valid(path, what, None)
+    times = [t for t, _ in frames]
+    if not all(np.isfinite(times)) or any(b <= a for a, b in zip(times, times[1:])):
+        raise ValueError(
+            f"path: {str(path)!r} is not a valid {what}: its timesteps must be finite and "
+            "increasing"
+        )
+    return frames
 
 
 # ---------------------------------------------------------------------------- units
@@ -599,8 +661,10 @@ def unit_of(name: str) -> str | None:
     "1" means dimensionless. Names: the keys of :meth:`wetdem.Scene.energy` [J], ``time``
     [s], ``stress*`` [Pa], ``strain*`` [1], ``strain_rate*`` [1/s], ``porosity``,
     ``coordination``..., and flattened components (``stress_xx``) take the unit of their
-    base name.
+    base name. ``name`` must be a str.
     """
+    if not isinstance(name, str):
+        raise TypeError(f"name must be a str, got {type(name).__name__}")
     if name in _UNITS_EXACT:
         return _UNITS_EXACT[name]
     for prefix, unit in _UNITS_PREFIX:
@@ -699,6 +763,10 @@ class H5Trajectory:
         self.path = _check_path("path", path)
         _check_choice("mode", mode, ("w", "x", "a"))
         _check_choice("compression", compression, (None, "gzip"))
+        if isinstance(fields, (str, bytes)) or not hasattr(fields, "__iter__"):
+            raise TypeError(
+                f"fields must be a sequence of field names, e.g. ('positions',), got {fields!r}"
+            )
         fields = tuple(fields)
         for f in fields:
             _check_choice("fields", f, _TRAJ_FIELDS)
@@ -706,11 +774,12 @@ class H5Trajectory:
             raise ValueError(f"fields has duplicates: {fields}")
         if interactions is not None:
             _check_choice("interactions", interactions, _WHICH)
+        stress = _v.flag("stress", stress)
         self.compression = compression
         if mode == "a":
             if not self.path.exists():
                 raise ValueError(f"path: mode 'a' needs an existing trajectory, {self.path}")
-            self.file = h5py.File(self.path, "a")
+            self.file = _h5_open(h5py, self.path, "a", "wetdem trajectory (HDF5)")
             if self.file.attrs.get("format") != _TRAJ_FORMAT:
                 self.file.close()
                 raise ValueError(f"path: {self.path} is not a wetdem trajectory")
@@ -723,7 +792,7 @@ class H5Trajectory:
             self.file.attrs["format"] = _TRAJ_FORMAT
             self.file.attrs["version"] = 1
             self.fields = fields
-            self.stress = bool(stress)
+            self.stress = stress
             self.interactions = interactions
 
     def __len__(self) -> int:
@@ -756,6 +825,7 @@ class H5Trajectory:
         """Append one frame of ``scene``; returns its index."""
         if self.file is None or not self.file.id.valid:
             raise ValueError("H5Trajectory.write: the file is closed")
+        _check_scene(scene)
         f = self.file
         n = scene.n
         if "radii" not in f:
@@ -833,11 +903,45 @@ class H5Trajectory:
         return False
 
 
-def _read_h5_datasets(path, frames=None):
+def _h5_open(h5py, path, mode, what):
+    """h5py.File(path, mode), with a file that is not HDF5 reported as such (naming it)."""
+    try:
+        return h5py.File(path, mode)
+    except (FileNotFoundError, IsADirectoryError, PermissionError, FileExistsError):
+        raise
+    except OSError as exc:
+        if mode == "r" or Path(path).exists():
+            raise _not_valid(path, what, exc) from None
+        raise
+
+
+def _check_frames(frames):
+    """None, an int (not a bool) or a slice of ints."""
+    if frames is None or isinstance(frames, slice):
+        if isinstance(frames, slice):
+            for part in (frames.start, frames.stop, frames.step):
+                if part is not None and (
+                    isinstance(part, (bool, np.bool_)) or not isinstance(part, (int, np.integer))
+                ):
+                    raise TypeError(f"frames: slice bounds must be ints, got {frames!r}")
+            if frames.step is not None and frames.step < 1:
+                raise ValueError(f"frames: the slice step must be >= 1, got {frames.step}")
+        return frames
+    if isinstance(frames, (bool, np.bool_)) or not isinstance(frames, (int, np.integer)):
+        raise TypeError(f"frames must be None, an int or a slice, got {frames!r}")
+    return int(frames)
+
+
+def _read_h5_datasets(path, frames=None, what="wetdem HDF5 file"):
     h5py = _h5py()
     path = _check_path("path", path)
+    frames = _check_frames(frames)
     data, units = {}, {}
-    with h5py.File(path, "r") as f:
+    with _h5_open(h5py, path, "r", what) as f:
+        if isinstance(frames, int) and "time" in f:
+            count = int(f["time"].shape[0])
+            if not -count <= frames < count:
+                raise ValueError(f"frames = {frames} is out of range for {count} frames")
 
         def visit(name, obj):
             if isinstance(obj, h5py.Dataset) and not name.startswith("interactions/"):
@@ -881,9 +985,10 @@ def _read_interactions(g, frames):
 def read_trajectory(path, frames=None, *, with_units: bool = False):
     """Read an :class:`H5Trajectory` file into a dict name -> numpy array.
 
-    ``frames``: optional index or slice along the frame axis (``radii`` and ``masses`` are
-    always whole). With ``with_units``, returns ``(data, units)`` with ``units`` a dict
-    name -> unit string.
+    ``frames``: optional index (an int within the frame count; negative from the end) or
+    slice (int bounds, step >= 1) along the frame axis (``radii`` and ``masses`` are always
+    whole). A file that is not HDF5 raises a ValueError naming it. With ``with_units``,
+    returns ``(data, units)`` with ``units`` a dict name -> unit string.
 
     A trajectory written with ``interactions`` has ``data["interactions"]``: a list with one
     dict per frame (a single dict when ``frames`` is an int) of the rows of that frame,
@@ -891,7 +996,8 @@ def read_trajectory(path, frames=None, *, with_units: bool = False):
     ``normal_force`` ..., see :class:`H5Trajectory`), and ``units["interactions"]`` a dict
     name -> unit.
     """
-    data, units, attrs = _read_h5_datasets(path, frames)
+    with_units = _v.flag("with_units", with_units)
+    data, units, attrs = _read_h5_datasets(path, frames, "wetdem trajectory (HDF5)")
     if attrs.get("format") != _TRAJ_FORMAT:
         raise ValueError(f"path: {path} is not a wetdem trajectory (no format attribute)")
     return (data, units) if with_units else data
@@ -921,6 +1027,19 @@ def _history_columns(history, name="history") -> dict[str, np.ndarray]:
     return cols
 
 
+def _check_units(units, cols) -> dict:
+    if units is None:
+        return {}
+    if not isinstance(units, dict):
+        raise TypeError(f"units must be a dict column -> unit string, got {type(units).__name__}")
+    for key, unit in units.items():
+        if key not in cols:
+            raise ValueError(f"units[{key!r}]: no such column in history")
+        if not isinstance(unit, str):
+            raise TypeError(f"units[{key!r}] must be a str, got {unit!r}")
+    return dict(units)
+
+
 def write_history_h5(path, history: dict, *, units: dict | None = None, mode: str = "w") -> Path:
     """Write a history (dict name -> array of shape (R, ...), R records) to HDF5.
 
@@ -932,10 +1051,7 @@ def write_history_h5(path, history: dict, *, units: dict | None = None, mode: st
     path = _check_path("path", path)
     _check_choice("mode", mode, ("w", "x"))
     cols = _history_columns(history)
-    units = dict(units or {})
-    for key in units:
-        if key not in cols:
-            raise ValueError(f"units[{key!r}]: no such column in history")
+    units = _check_units(units, cols)
     with h5py.File(path, mode) as f:
         f.attrs["format"] = "wetdem-history"
         for key, a in cols.items():
@@ -948,8 +1064,9 @@ def write_history_h5(path, history: dict, *, units: dict | None = None, mode: st
 
 def read_history_h5(path, *, with_units: bool = False):
     """Read a :func:`write_history_h5` file: dict name -> array (and units with
-    ``with_units``)."""
-    data, units, _ = _read_h5_datasets(path)
+    ``with_units``). A file that is not HDF5 raises a ValueError naming it."""
+    with_units = _v.flag("with_units", with_units)
+    data, units, _ = _read_h5_datasets(path, None, "wetdem history (HDF5)")
     return (data, units) if with_units else data
 
 
@@ -1008,11 +1125,9 @@ def write_history_csv(path, history: dict, *, units: dict | None = None, comment
     ``pandas.read_csv(path, comment="#")`` or :func:`read_history_csv`.
     """
     path = _check_path("path", path)
+    comment = _v.flag("comment", comment)
     cols = _history_columns(history)
-    units = dict(units or {})
-    for key in units:
-        if key not in cols:
-            raise ValueError(f"units[{key!r}]: no such column in history")
+    units = _check_units(units, cols)
     flat = _flatten_columns(cols)
     for key in flat:
         if "," in key or '"' in key or "\n" in key:
@@ -1035,23 +1150,40 @@ def read_history_csv(path, *, with_units: bool = False):
     """Read a :func:`write_history_csv` file: dict column -> float64 (R,) array (flattened
     columns stay flat), and with ``with_units`` the units of the comment line."""
     path = _check_path("path", path)
+    with_units = _v.flag("with_units", with_units)
+    what = "wetdem history CSV"
     units = {}
     header = None
     rows = []
-    with open(path, encoding="utf-8") as f:
-        for line in f:
-            line = line.rstrip("\n")
-            if line.startswith("#"):
-                if line.startswith("# units:"):
-                    for item in line[len("# units:") :].split(","):
-                        k, _, u = item.strip().partition("=")
-                        if k:
-                            units[k] = u
-                continue
-            if header is None:
-                header = line.split(",")
-            elif line:
-                rows.append([float(x) for x in line.split(",")])
+    try:
+        with open(path, encoding="utf-8") as f:
+            for lineno, line in enumerate(f, 1):
+                line = line.rstrip("\n")
+                if line.startswith("#"):
+                    if line.startswith("# units:"):
+                        for item in line[len("# units:") :].split(","):
+                            k, _, u = item.strip().partition("=")
+                            if k:
+                                units[k] = u
+                    continue
+                if header is None:
+                    header = line.split(",")
+                elif line:
+                    row = line.split(",")
+                    if len(row) != len(header):
+                        raise ValueError(
+                            f"line {lineno} has {len(row)} values for {len(header)} columns"
+                        )
+                    try:
+                        rows.append([float(x) for x in row])
+                    except ValueError:
+                        raise ValueError(
+                            f"line {lineno} holds a value that is not a number"
+                        ) from None
+    except UnicodeDecodeError as exc:
+        raise _not_valid(path, what, exc) from None
+    except ValueError as exc:
+        raise _not_valid(path, what, exc) from None
     if header is None:
         raise ValueError(f"path: {path} has no header line")
     a = np.array(rows, dtype=float).reshape(-1, len(header))

@@ -15,19 +15,26 @@ __all__ = ["Material"]
 class Material:
     """Elastic-frictional sphere material. Build it with :meth:`linear` or :meth:`hertz_mindlin`.
 
+    Every field is checked on construction, by the factories and by the plain constructor
+    alike (ValueError / TypeError naming the field; numbers must be real numbers, not
+    strings), and stored as a float.
+
     Attributes
     ----------
     law : {"linear", "hertz_mindlin"}
     young : float
-        Young's modulus ``Y`` or ``E`` [Pa].
+        Young's modulus ``Y`` or ``E`` [Pa], in [1, 1e14].
     friction_angle : float
-        Inter-particle friction angle ``phi`` [rad]; Coulomb limit ``|Ft| <= Fn tan(phi)``.
+        Inter-particle friction angle ``phi`` [rad], in [0, pi/2); Coulomb limit
+        ``|Ft| <= Fn tan(phi)``.
     density : float
-        Grain density [kg/m^3].
+        Grain density [kg/m^3], in [1e-3, 1e6].
     stiffness_ratio : float or None
-        ``P = kt / kn`` of the linear law [-].
+        ``P = kt / kn`` of the linear law [-], >= 0; required by the linear law, None for
+        Hertz-Mindlin.
     poisson : float or None
-        Poisson's ratio of the Hertz-Mindlin law [-].
+        Poisson's ratio of the Hertz-Mindlin law [-], in [-0.999, 0.5); required by it, None
+        for the linear law.
     restitution : float or None
         Normal coefficient of restitution in (0, 1] for a viscous dashpot; None: no dashpot.
     """
@@ -59,15 +66,14 @@ class Material:
         ``friction_angle`` [rad] (30 degrees), ``density`` [kg/m^3], ``restitution`` e in
         (0, 1] for a dashpot ``c = 2 beta sqrt(m* kn)``, ``beta = -ln e / sqrt(ln^2 e + pi^2)``.
         """
-        m = cls(
+        return cls(
             "linear",
-            _modulus(young),
-            v.in_range("friction_angle", friction_angle, 0.0, math.pi / 2, hi_open=True),
-            _density(density),
-            stiffness_ratio=v.positive("stiffness_ratio", stiffness_ratio, allow_zero=True),
-            restitution=None if restitution is None else _restitution(restitution),
+            young,
+            friction_angle,
+            density,
+            stiffness_ratio=stiffness_ratio,
+            restitution=restitution,
         )
-        return m
 
     @classmethod
     def hertz_mindlin(
@@ -91,12 +97,57 @@ class Material:
         """
         return cls(
             "hertz_mindlin",
-            _modulus(young),
-            v.in_range("friction_angle", friction_angle, 0.0, math.pi / 2, hi_open=True),
-            _density(density),
-            poisson=v.in_range("poisson", poisson, -0.999, 0.5, hi_open=True),
-            restitution=None if restitution is None else _restitution(restitution),
+            young,
+            friction_angle,
+            density,
+            poisson=poisson,
+            restitution=restitution,
         )
+
+    def __post_init__(self):
+        # every construction (the factories, the direct constructor, dataclasses.replace,
+        # a checkpoint's metadata) goes through here; the fields are stored as floats
+        law = v.choice("law", self.law, _LAWS)
+        values = {
+            "law": law,
+            "young": _modulus(self.young),
+            "friction_angle": v.in_range(
+                "friction_angle",
+                v.real("friction_angle", self.friction_angle),
+                0.0,
+                math.pi / 2,
+                hi_open=True,
+            ),
+            "density": _density(self.density),
+            "stiffness_ratio": None,
+            "poisson": None,
+            "restitution": None if self.restitution is None else _restitution(self.restitution),
+        }
+        if law == "linear":
+            if self.poisson is not None:
+                raise ValueError(
+                    "poisson: the linear law has no Poisson's ratio (use hertz_mindlin)"
+                )
+            if self.stiffness_ratio is None:
+                raise ValueError("stiffness_ratio: the linear law needs P = kt / kn >= 0")
+            values["stiffness_ratio"] = v.positive(
+                "stiffness_ratio",
+                v.real("stiffness_ratio", self.stiffness_ratio),
+                allow_zero=True,
+            )
+        else:
+            if self.stiffness_ratio is not None:
+                raise ValueError(
+                    "stiffness_ratio: the hertz_mindlin law has no stiffness ratio (its kt "
+                    "follows from poisson)"
+                )
+            if self.poisson is None:
+                raise ValueError("poisson: the hertz_mindlin law needs a Poisson's ratio")
+            values["poisson"] = v.in_range(
+                "poisson", v.real("poisson", self.poisson), -0.999, 0.5, hi_open=True
+            )
+        for k, x in values.items():
+            object.__setattr__(self, k, x)
 
     @property
     def damping_ratio(self) -> float:
@@ -127,15 +178,18 @@ class Material:
         return g / (2.0 * (2.0 - nu))
 
 
+_LAWS = ("linear", "hertz_mindlin")
+
+
 def _modulus(value) -> float:
-    y = v.positive("young", value)
+    y = v.positive("young", v.real("young", value))
     if not 1.0 <= y <= 1e14:
         raise ValueError(f"young must be between 1 Pa and 1e14 Pa (granular solids), got {y}")
     return y
 
 
 def _density(value) -> float:
-    rho = v.positive("density", value)
+    rho = v.positive("density", v.real("density", value))
     if not 1e-3 <= rho <= 1e6:
         raise ValueError(f"density must be between 1e-3 and 1e6 kg/m^3, got {rho}")
     return rho
@@ -189,7 +243,7 @@ def _beta_for_restitution(law: str, e: float) -> float:
 
 
 def _restitution(e) -> float:
-    e = v.finite("restitution", e)
+    e = v.finite("restitution", v.real("restitution", e))
     if not 0.0 < e <= 1.0:
         raise ValueError(f"restitution must be in (0, 1], got {e}")
     return e

@@ -87,15 +87,18 @@ def gas(
     Parameters
     ----------
     n : int
-        Number of spheres (>= 1).
+        Number of spheres, a whole number >= 1.
     psd : a :mod:`wetdem.psd` distribution
         Diameters [m] are ``psd.sample(n, rng)``.
     domain : {"periodic", "box"}
     solid_fraction : float
         Solid volume over cube volume, in [0.01, 0.3] (random sequential addition jams near
         0.38 for equal spheres).
-    seed : int, Generator or None
+    seed : int >= 0, Generator or None
         Same seed, same bits.
+    max_attempts : int
+        Rounds of candidate draws per batch before giving up (RuntimeError), a whole
+        number >= 1.
 
     Returns
     -------
@@ -105,13 +108,12 @@ def gas(
     radii : (n,) array [m]
     domain : PeriodicCell(L) or WallBox((0, 0, 0), (L, L, L))
     """
-    if isinstance(n, bool) or int(n) != n or n < 1:
-        raise ValueError(f"n must be a whole number >= 1, got {n!r}")
-    n = int(n)
-    if domain not in ("periodic", "box"):
+    n = v.whole("n", n, minimum=1)
+    if not isinstance(domain, str) or domain not in ("periodic", "box"):
         raise ValueError(f"domain must be 'periodic' or 'box', got {domain!r}")
-    phi = v.in_range("solid_fraction", solid_fraction, 0.01, 0.3)
-    rng = np.random.default_rng(seed) if not isinstance(seed, np.random.Generator) else seed
+    phi = v.in_range("solid_fraction", v.real("solid_fraction", solid_fraction), 0.01, 0.3)
+    max_attempts = v.whole("max_attempts", max_attempts, minimum=1)
+    rng = v.rng("seed", seed)
     radii = 0.5 * _diameters(n, psd, rng)
     order = np.argsort(-radii, kind="stable")
     r_sorted = radii[order]
@@ -298,8 +300,9 @@ def _equilibrate(scene, stress, tolerance, stress_tol, max_steps, chunk, bar):
     """Run until every controlled stress is within stress_tol of the target and the unbalanced
     force ratio is below tolerance. Returns (converged, steps)."""
     done = 0
+    chunk = max(1, int(chunk))  # chunk >= 1 (checked by _compacted): done grows every pass
     while done < max_steps:
-        k = min(chunk, max_steps - done)
+        k = max(1, min(chunk, max_steps - done))
         scene.run(k)
         done += k
         s = _measured(scene)
@@ -370,9 +373,9 @@ def _approach(scene, stress, max_steps, chunk, bar):
     rate = 0.5 / (1000 * scene.timestep) * min(1.0, _KAPPA_REF / _stiffness_number(scene, stress))
     scene.set_strain_rate([rate] * 3)
     done = 0
-    small = max(1, chunk // 10)
+    small = max(1, int(chunk) // 10)
     while done < max_steps and np.min(scene.wall_stress()) < 0.1 * stress:
-        k = min(small, max_steps - done)
+        k = max(1, min(small, max_steps - done))
         scene.run(k)
         done += k
         if bar is not None:
@@ -403,18 +406,25 @@ def _compacted(
     t0 = time.perf_counter()
     if not isinstance(material, Material):
         raise TypeError(f"material must be a wetdem.Material, got {type(material).__name__}")
-    stress = v.positive("stress", stress)
-    tolerance = v.positive("tolerance", tolerance)
-    stress_tol = v.positive("stress_tol", stress_tol)
-    if isinstance(max_steps, bool) or int(max_steps) != max_steps or max_steps < 1:
-        raise ValueError(f"max_steps must be a whole number >= 1, got {max_steps!r}")
-    max_steps = int(max_steps)
+    stress = v.positive("stress", v.real("stress", stress))
+    tolerance = v.positive("tolerance", v.real("tolerance", tolerance))
+    stress_tol = v.positive("stress_tol", v.real("stress_tol", stress_tol))
+    max_steps = v.whole("max_steps", max_steps, minimum=1)
+    chunk = v.whole("chunk", chunk, minimum=1)
+    progress = v.flag("progress", progress)
     if water is not None and not isinstance(water, Water):
         raise TypeError(f"water must be a wetdem.Water or None, got {type(water).__name__}")
     prep = material
     if compaction_friction is not None:
-        cf = v.in_range("compaction_friction", compaction_friction, 0.0, math.pi / 2, hi_open=True)
+        cf = v.in_range(
+            "compaction_friction",
+            v.real("compaction_friction", compaction_friction),
+            0.0,
+            math.pi / 2,
+            hi_open=True,
+        )
         prep = dataclasses.replace(material, friction_angle=cf)
+    seed = v.seed("seed", seed)
     pos, r, dom = gas(
         n, psd, domain="box" if walls else "periodic", solid_fraction=solid_fraction, seed=seed
     )
@@ -473,18 +483,18 @@ _DOC_PARAMS = r"""
     Parameters
     ----------
     n : int
-        Number of spheres.
+        Number of spheres, a whole number >= 1.
     psd : a :mod:`wetdem.psd` distribution
         Sphere diameters [m].
     material : Material
         The grains; its friction is the one of the returned scene.
     stress : float
-        Isotropic target stress [Pa], compression positive (keyword).
+        Isotropic target stress [Pa], > 0, compression positive (keyword).
     compaction_friction : float, optional
-        Friction angle [rad] during compaction (seed 004: 0 for a dense sample, larger values
-        for looser ones); then the material's friction is restored and the sample
+        Friction angle [rad] in [0, pi/2) during compaction (seed 004: 0 for a dense sample,
+        larger values for looser ones); then the material's friction is restored and the sample
         re-equilibrated at the target stress. None: compact with the material's friction.
-    seed : int or None
+    seed : int >= 0, Generator or None
         Gas seed; same seed, same bits (the core's force sums are thread-count independent).
     water : Water, optional
         Liquid added to the gas before compaction (seed 001: suction during compaction gives
@@ -492,17 +502,18 @@ _DOC_PARAMS = r"""
     damping : float
         Cundall's local damping [-] during compaction (kept in the scene).
     tolerance : float
-        Unbalanced force ratio to reach [-].
+        Unbalanced force ratio to reach [-], > 0.
     stress_tol : float
-        Relative stress error to reach on each axis [-] (1 %).
+        Relative stress error to reach on each axis [-] (1 %), > 0.
     max_steps : int
-        Step budget of the whole compaction; :class:`ConvergenceError` past it.
+        Step budget of the whole compaction, a whole number >= 1; :class:`ConvergenceError`
+        past it (it bounds the steps whatever ``chunk`` is).
     progress : bool
-        tqdm progress bar.
+        tqdm progress bar (True or False).
     solid_fraction : float
         Solid fraction of the initial gas [-] (:func:`gas`).
     chunk : int
-        Steps between convergence checks.
+        Steps between convergence checks, a whole number >= 1.
     **scene_kwargs
         Passed to :class:`~wetdem.Scene` (``timestep``, ``skin``, ``interaction_range``...).
 

@@ -43,27 +43,41 @@ __all__ = [
 def _rng(rng) -> np.random.Generator:
     if isinstance(rng, np.random.Generator):
         return rng
-    if rng is None or isinstance(rng, (int, np.integer)):
-        return np.random.default_rng(rng)
+    if rng is None or (isinstance(rng, (int, np.integer)) and not isinstance(rng, bool)):
+        return v.rng("rng", rng)  # refuses negative seeds, naming rng
     raise TypeError(f"rng must be a numpy.random.Generator, an int seed or None, got {rng!r}")
 
 
 def _count(n) -> int:
-    if isinstance(n, bool) or int(n) != n or n < 0:
-        raise ValueError(f"n must be a whole number >= 0, got {n!r}")
-    return int(n)
+    return v.whole("n", n, minimum=0)
+
+
+def _diameter(name, d) -> float:
+    return v.positive(name, v.real(name, d))
+
+
+def _bounds(d_min, d_max) -> tuple[float, float]:
+    lo, hi = _diameter("d_min", d_min), _diameter("d_max", d_max)
+    if hi < lo:
+        raise ValueError(f"d_max must be >= d_min, got d_min = {lo}, d_max = {hi}")
+    return lo, hi
 
 
 def size_span(d_min: float, d_max: float) -> float:
-    """Seed 002's size span ``S = (d_max - d_min) / (d_max + d_min)`` [-]."""
-    return (d_max - d_min) / (d_max + d_min)
+    """Seed 002's size span ``S = (d_max - d_min) / (d_max + d_min)`` [-] of diameters
+    ``0 < d_min <= d_max`` [m] (finite)."""
+    lo, hi = _bounds(d_min, d_max)
+    return (hi - lo) / (hi + lo)
 
 
 @dataclass(frozen=True)
 class Monodisperse:
-    """All spheres of diameter ``d`` [m]."""
+    """All spheres of diameter ``d`` [m], finite and > 0 (checked on construction)."""
 
     d: float
+
+    def __post_init__(self):
+        object.__setattr__(self, "d", _diameter("d", self.d))
 
     @property
     def d_min(self) -> float:
@@ -127,6 +141,12 @@ class GradingCurve:
     sizes: tuple
     passing: tuple
     interpolation: str = "log"
+
+    def __post_init__(self):
+        # checked whichever way it is built (from_curve or the constructor), stored as tuples
+        d, p = _checked_curve(self.sizes, self.passing, self.interpolation)
+        object.__setattr__(self, "sizes", tuple(d.tolist()))
+        object.__setattr__(self, "passing", tuple(p.tolist()))
 
     # ---------------------------------------------------------------- internals
     @property
@@ -212,7 +232,7 @@ class GradingCurve:
 # ---------------------------------------------------------------------- builders
 def monodisperse(d: float) -> Monodisperse:
     """One size: diameter ``d`` > 0 [m]."""
-    return Monodisperse(v.positive("d", d))
+    return Monodisperse(d)
 
 
 def uniform_by_mass(d_min: float, d_max: float) -> GradingCurve | Monodisperse:
@@ -221,11 +241,8 @@ def uniform_by_mass(d_min: float, d_max: float) -> GradingCurve | Monodisperse:
     :math:`\propto d^{-3}`, number CDF
     :math:`F(d) = (d_{min}^{-2} - d^{-2}) / (d_{min}^{-2} - d_{max}^{-2})`, number mean
     :math:`2 d_{min} d_{max} / (d_{min} + d_{max})`. ``d_min == d_max`` gives a monodisperse
-    distribution."""
-    lo = v.positive("d_min", d_min)
-    hi = v.positive("d_max", d_max)
-    if hi < lo:
-        raise ValueError(f"d_max must be >= d_min, got d_min = {lo}, d_max = {hi}")
+    distribution. Both finite and > 0 [m], ``d_min <= d_max``."""
+    lo, hi = _bounds(d_min, d_max)
     if hi == lo:
         return Monodisperse(lo)
     return GradingCurve((lo, hi), (0.0, 1.0), "linear")
@@ -244,7 +261,7 @@ def from_size_span(
     :math:`d_{max} / d_{min} = (1 + S) / (1 - S)`. Give exactly one scale: ``d_mean`` (number
     mean, :math:`2 d_{min} d_{max} / (d_{min} + d_{max})`), ``d_max`` or ``d_min`` [m].
     """
-    s = v.in_range("span", span, 0.0, 0.9)
+    s = v.in_range("span", v.real("span", span), 0.0, 0.9)
     given = {k: x for k, x in (("d_mean", d_mean), ("d_max", d_max), ("d_min", d_min))}
     given = {k: x for k, x in given.items() if x is not None}
     if len(given) != 1:
@@ -252,7 +269,7 @@ def from_size_span(
             f"from_size_span: give exactly one of d_mean, d_max, d_min (got {sorted(given)})"
         )
     ((name, value),) = given.items()
-    value = v.positive(name, value)
+    value = _diameter(name, value)
     ratio = (1.0 + s) / (1.0 - s)
     if name == "d_min":
         lo = value
@@ -277,10 +294,22 @@ def from_curve(sizes, passing, *, interpolation: str = "log") -> GradingCurve:
         Mass passing piecewise linear in ``ln d`` (default, the semi-log grading chart) or in
         ``d``.
     """
-    if interpolation not in ("log", "linear"):
+    return GradingCurve(sizes, passing, interpolation)
+
+
+def _checked_curve(sizes, passing, interpolation):
+    """(sizes, passing) as float arrays, checked (see :func:`from_curve`); the last passing
+    value is set to exactly 1."""
+    if not isinstance(interpolation, str) or interpolation not in ("log", "linear"):
         raise ValueError(f"interpolation must be 'log' or 'linear', got {interpolation!r}")
-    d = np.asarray(sizes, dtype=float)
-    p = np.asarray(passing, dtype=float)
+    try:
+        d = np.array(sizes, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"sizes must be an array of diameters [m], got {sizes!r}") from None
+    try:
+        p = np.array(passing, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"passing must be an array of fractions, got {passing!r}") from None
     if d.ndim != 1 or d.size < 2:
         raise ValueError(f"sizes must be a 1-D array of >= 2 diameters, got shape {d.shape}")
     if p.shape != d.shape:
@@ -297,4 +326,4 @@ def from_curve(sizes, passing, *, interpolation: str = "log") -> GradingCurve:
             f"passing[-1] = {p[-1]}"
         )
     p[-1] = 1.0
-    return GradingCurve(tuple(d.tolist()), tuple(p.tolist()), interpolation)
+    return d, p

@@ -14,6 +14,8 @@ import math
 
 import numpy as np
 
+from . import _validate as _v
+
 __all__ = ["triaxial_task", "mohr_coulomb_envelope"]
 
 GAMMA_WATER = 0.0728  # [N/m] surface tension of water at 20 C
@@ -42,23 +44,54 @@ def triaxial_task(
     to ``confining`` [Pa]; if ``suction`` [Pa] > 0 wetted on the wetting path with ``law`` and
     re-equilibrated; sheared at ``inertial_number`` to ``axial_strain``.
 
+    Every parameter is checked before anything runs (ValueError / TypeError naming it):
+    ``confining`` > 0 and ``suction`` >= 0 (0 = dry) finite [Pa]; ``n`` a whole number >= 1;
+    ``0 < d_min <= d_max`` [m]; ``young``, ``stiffness_ratio`` as in
+    :meth:`wetdem.Material.linear`; ``friction_deg`` in [0, 90); ``law`` a suction-controlled
+    capillary law (used only when ``suction`` > 0); ``axial_strain`` in (0, 1);
+    ``inertial_number`` > 0; ``window`` in (0, 1]; ``seed`` a whole number >= 0.
+
     Returns ``sigma1_peak``, ``sigma3_peak`` (principal stresses at the peak deviator [Pa]),
     ``p_peak``, ``q_peak``, ``p_residual``, ``q_residual`` (means over the last ``window``
     fraction of the strain), ``p_cap_peak`` [Pa], ``sr`` (degree of saturation after wetting),
     ``n_bridges``, ``porosity``, ``friction_angle_peak`` [deg], and the arrays
     ``axial_strain``, ``deviator``, ``p`` of the history.
     """
-    from . import Material, Water, packing, paths, psd
+    from . import Material, Water, capillary, packing, paths, psd
 
+    # everything is checked here, before the (long) packing
+    confining = _v.positive("confining", _v.real("confining", confining))
+    suction = _v.positive("suction", _v.real("suction", suction), allow_zero=True)
+    n = _v.whole("n", n, minimum=1)
+    seed = _v.whole("seed", seed, minimum=0)
+    grading = psd.uniform_by_mass(d_min, d_max)
+    friction_deg = _v.in_range(
+        "friction_deg", _v.real("friction_deg", friction_deg), 0.0, 90.0, hi_open=True
+    )
     grains = Material.linear(
         young=young, stiffness_ratio=stiffness_ratio, friction_angle=math.radians(friction_deg)
     )
-    scene, rep = packing.periodic(
-        int(n), psd.uniform_by_mass(d_min, d_max), grains, stress=confining, seed=int(seed)
-    )
+    known = capillary.laws()
+    if not isinstance(law, str) or law not in known:
+        raise ValueError(f"law: unknown capillary law {law!r}; one of {sorted(known)}")
+    if known[law]["control"] != "suction":
+        raise ValueError(
+            f"law: triaxial_task imposes a suction, {law!r} is not suction-controlled; one of "
+            f"{sorted(k for k, x in known.items() if x['control'] == 'suction')}"
+        )
+    axial_strain = _v.real("axial_strain", axial_strain)
+    if not 0.0 < axial_strain < 1.0:
+        raise ValueError(f"axial_strain must be in (0, 1), got {axial_strain}")
+    inertial_number = _v.positive("inertial_number", _v.real("inertial_number", inertial_number))
+    window = _v.real("window", window)
+    if not 0.0 < window <= 1.0:
+        raise ValueError(f"window must be in (0, 1], got {window}")
+    water = Water(law, suction=suction, path="wetting") if suction > 0 else None
+
+    scene, rep = packing.periodic(n, grading, grains, stress=confining, seed=seed)
     sr = 0.0
-    if suction > 0:
-        scene.wet(Water(law, suction=float(suction), path="wetting"))
+    if water is not None:
+        scene.wet(water)
         paths.isotropic(scene, confining)
         sr = scene.hydraulic_state()["degree_of_saturation"]
     res = paths.triaxial(
@@ -115,6 +148,9 @@ def mohr_coulomb_envelope(
     :math:`q = \mu p + C` (:func:`wetdem.analysis.mohr_coulomb_pq`, seed 002); for wet states
     Bishop's :math:`\chi = c / (s \tan\phi_{dry})` against the dry friction angle (seed 004).
 
+    ``suctions`` (finite, >= 0) and ``confinings`` (finite, > 0, at least two distinct) are
+    numbers or 1-D sequences of numbers [Pa].
+
     Returns ``(envelope, runs)``: two pandas DataFrames, one row per suction (``phi_kf``,
     ``c_kf`` [Pa], ``r2_kf``, ``phi_pq``, ``c_pq`` [Pa], ``chi``, ``sr`` mean) and one per
     run (the sweep's table). Needs at least two confinements; failed runs are left out of the
@@ -125,13 +161,15 @@ def mohr_coulomb_envelope(
     from . import analysis
     from .sweep import sweep
 
-    suctions = [float(s) for s in np.atleast_1d(suctions)]
-    confinings = [float(c) for c in np.atleast_1d(confinings)]
+    suctions = _values("suctions", suctions)
+    confinings = _values("confinings", confinings)
     if len(set(confinings)) < 2:
         raise ValueError("confinings: a Mohr-Coulomb fit needs at least two confinements")
     if any(s < 0 for s in suctions):
         raise ValueError("suctions must be >= 0 (0 = dry)")
-    if at not in ("peak", "residual"):
+    if any(c <= 0 for c in confinings):
+        raise ValueError(f"confinings must be > 0 [Pa], got {confinings}")
+    if not isinstance(at, str) or at not in ("peak", "residual"):
         raise ValueError(f"at must be 'peak' or 'residual', got {at!r}")
     grid = [{"suction": s, "confining": c, **task_params} for s in suctions for c in confinings]
     runs = sweep(
@@ -177,3 +215,15 @@ def mohr_coulomb_envelope(
             for r in env.itertuples()
         ]
     return env, runs
+
+
+def _values(name, x) -> list[float]:
+    """A scalar or 1-D sequence of finite numbers, as a list of floats."""
+    if isinstance(x, (str, bytes)):
+        raise TypeError(f"{name} must be numbers [Pa], got {x!r}")
+    a = np.atleast_1d(np.asarray(x))
+    if a.ndim != 1 or a.size == 0 or a.dtype.kind not in "iuf":
+        raise ValueError(f"{name} must be a number or a non-empty 1-D sequence of numbers [Pa]")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be finite, got {a.tolist()}")
+    return [float(s) for s in a]

@@ -27,6 +27,8 @@ from pathlib import Path
 
 import numpy as np
 
+from . import _validate as _v
+
 __all__ = ["sweep", "load_result", "task_key", "expand_grid"]
 
 _META = "__wetdem_sweep__"  # npz entry holding the JSON metadata of a result file
@@ -216,10 +218,21 @@ def load_result(path) -> dict:
     """Arrays of one finished sweep result (the task's dict; 0-d entries as 0-d arrays) from
     its ``.npz`` file (the ``path`` column of the :func:`sweep` table). The metadata (task,
     parameters, seed, summary, wall time, host) is under the key ``"__wetdem_sweep__"`` as a
-    dict."""
-    with np.load(Path(path), allow_pickle=False) as z:
-        out = {k: z[k] for k in z.files if k != _META}
-        out[_META] = json.loads(str(z[_META][()]))
+    dict. A file that is not a finished wetdem sweep result raises a ValueError naming it."""
+    path = _v.path("path", path)
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            out = {k: z[k] for k in z.files if k != _META}
+            out[_META] = json.loads(str(z[_META][()]))
+    except (FileNotFoundError, IsADirectoryError, PermissionError):
+        raise
+    except Exception as exc:  # truncated, foreign or not an npz at all
+        raise ValueError(
+            f"path: {str(path)!r} is not a valid wetdem sweep result (.npz): "
+            f"{type(exc).__name__}: {exc}"
+        ) from None
+    if not isinstance(out[_META], dict) or out[_META].get("format") != _FORMAT:
+        raise ValueError(f"path: {str(path)!r} is not a wetdem sweep result (no sweep metadata)")
     return out
 
 
@@ -368,11 +381,11 @@ def sweep(
     seeds : sequence of int
         Seeds >= 0; every parameter set runs once per seed.
     threads_per_task : int
-        OpenMP threads of each task (see above).
+        OpenMP threads of each task (see above), an int in [1, 2**31 - 1].
     progress : bool
         Show a tqdm progress bar (finished-before tasks count as done at the start).
     max_workers : int, optional
-        Workers of the default pool.
+        Workers of the default pool, an int >= 1.
     summary : callable, optional
         ``summary(result) -> dict of scalars`` computed in the worker; default: the scalar
         (0-d numeric, bool or str) entries of the result.
@@ -464,13 +477,25 @@ def sweep(
     seeds = [int(s) for s in seeds]
     if len(set(seeds)) != len(seeds):
         raise ValueError(f"seeds has duplicates: {seeds}")
-    if not isinstance(threads_per_task, numbers.Integral) or threads_per_task < 1:
-        raise ValueError(f"threads_per_task must be an int >= 1, got {threads_per_task!r}")
+    from .threads import MAX_THREADS
+
+    if isinstance(threads_per_task, bool) or not isinstance(threads_per_task, numbers.Integral):
+        raise TypeError(f"threads_per_task must be an int >= 1, got {threads_per_task!r}")
+    if not 1 <= threads_per_task <= MAX_THREADS:
+        raise ValueError(
+            f"threads_per_task must be an int >= 1 and <= {MAX_THREADS}, got {threads_per_task!r}"
+        )
     threads_per_task = int(threads_per_task)
-    if max_workers is not None and (
-        not isinstance(max_workers, numbers.Integral) or max_workers < 1
-    ):
-        raise ValueError(f"max_workers must be an int >= 1, got {max_workers!r}")
+    if max_workers is not None:
+        if isinstance(max_workers, bool) or not isinstance(max_workers, numbers.Integral):
+            raise TypeError(f"max_workers must be an int >= 1, got {max_workers!r}")
+        if max_workers < 1:
+            raise ValueError(f"max_workers must be an int >= 1, got {max_workers!r}")
+    progress = _v.flag("progress", progress)
+    retry_failed = _v.flag("retry_failed", retry_failed)
+    if version is not None and (isinstance(version, bool) or not isinstance(version, (str, int))):
+        raise TypeError(f"version must be None, a str or an int, got {version!r}")
+    cache_dir = _v.path("cache_dir", cache_dir)
     if summary is not None and not callable(summary):
         raise TypeError(f"summary must be callable, got {type(summary).__name__}")
     if executor is not None and not (

@@ -5,8 +5,12 @@ from __future__ import annotations
 import contextlib
 
 from . import _core
+from . import _validate as _v
 
 __all__ = ["get_num_threads", "set_num_threads", "num_threads"]
+
+#: Most threads :func:`set_num_threads` takes (OpenMP counts threads in a C int).
+MAX_THREADS = 2**31 - 1
 
 
 def get_num_threads() -> int:
@@ -15,7 +19,8 @@ def get_num_threads() -> int:
 
 
 def set_num_threads(n: int) -> None:
-    """Set the number of threads the kernels use (process-wide, ``n >= 1``).
+    """Set the number of threads the kernels use (process-wide): ``n`` a whole number in
+    [1, 2**31 - 1] (OpenMP's C int); a bool, a string or a fraction is refused.
 
     Results are bit-identical run to run for a given input, seed and thread count; the force
     accumulation is also independent of the thread count (fixed summation order).
@@ -26,9 +31,8 @@ def set_num_threads(n: int) -> None:
     process, a 10 000-sphere dry step took 2.9-3.5 ms on two threads and 1.5-1.6 ms on one;
     with the passive policy, 1.5-1.7 ms on two (benchmarks/RESULTS.md, stop 18).
     """
-    if int(n) != n or n < 1:
-        raise ValueError(f"n must be a whole number >= 1, got {n!r}")
-    _core.set_num_threads(int(n))
+    n = _v.whole("n", n, minimum=1, maximum=MAX_THREADS)
+    _core.set_num_threads(n)
 
 
 @contextlib.contextmanager

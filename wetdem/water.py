@@ -17,12 +17,15 @@ _PATHS = ("wetting", "drying")
 class Water:
     """Pendular liquid bridges between the spheres of a scene.
 
+    Every field is checked on construction (ValueError / TypeError naming it; numbers must
+    be real numbers, not strings) and the numbers are stored as floats.
+
     Parameters
     ----------
     law : str
         A capillary law of :func:`wetdem.capillary.laws`.
     suction : float, optional
-        Uniform suction ``s = u_a - u_w >= 0`` [Pa], for the suction-controlled laws
+        Uniform suction ``s = u_a - u_w >= 0`` [Pa], finite, for the suction-controlled laws
         (``young_laplace``, ``young_laplace_table``, ``toroidal``): each bridge's volume follows
         the suction and its geometry. Change it during a run with :meth:`Scene.set_suction`.
     water_content : float, optional
@@ -39,19 +42,19 @@ class Water:
         current suction, distant pairs within the rupture distance included. Either way a
         bridge survives the loss of contact and breaks past its rupture distance.
     surface_tension : float
-        ``gamma`` [N/m] (water at 20 C: 0.0728).
+        ``gamma`` [N/m], > 0 (water at 20 C: 0.0728).
     contact_angle : float
         ``theta`` [rad], in [0, pi/2).
     force, max_distance : float
-        ``f0`` [N] and ``delta_max`` [m] of the ``constant`` law (seed 002).
+        ``f0`` [N] (> 0) and ``delta_max`` [m] (>= 0) of the ``constant`` law (seed 002).
     decay_constant : float
-        ``c`` of the ``richefeu`` law (default 0.9).
+        ``c`` of the ``richefeu`` law (> 0, default 0.9).
     resolution : str
         Table resolution of ``young_laplace_table`` (``coarse``, ``default``, ``fine``).
     liquid_density : float
-        [kg/m^3], to convert water content to volume.
+        [kg/m^3], > 0, to convert water content to volume.
     min_bridge_volume : float
-        [m^3], volume control: no bridge forms from less free liquid.
+        [m^3], >= 0, volume control: no bridge forms from less free liquid.
     """
 
     law: str
@@ -68,15 +71,33 @@ class Water:
     min_bridge_volume: float = 0.0
 
     def __post_init__(self):
+        # the checked values are stored (as floats): Water(suction=1000) holds 1000.0, and a
+        # string such as "1e3" is refused rather than kept
         known = capillary.laws()
-        if self.law not in known:
+        if not isinstance(self.law, str) or self.law not in known:
             raise ValueError(f"law: unknown capillary law {self.law!r}; one of {sorted(known)}")
-        if self.path not in _PATHS:
+        if not isinstance(self.path, str) or self.path not in _PATHS:
             raise ValueError(f"path must be 'wetting' or 'drying', got {self.path!r}")
-        v.positive("surface_tension", self.surface_tension)
-        v.in_range("contact_angle", self.contact_angle, 0.0, math.pi / 2, hi_open=True)
-        v.positive("liquid_density", self.liquid_density)
-        v.positive("min_bridge_volume", self.min_bridge_volume, allow_zero=True)
+        checked = {
+            "surface_tension": v.positive(
+                "surface_tension", v.real("surface_tension", self.surface_tension)
+            ),
+            "contact_angle": v.in_range(
+                "contact_angle",
+                v.real("contact_angle", self.contact_angle),
+                0.0,
+                math.pi / 2,
+                hi_open=True,
+            ),
+            "liquid_density": v.positive(
+                "liquid_density", v.real("liquid_density", self.liquid_density)
+            ),
+            "min_bridge_volume": v.positive(
+                "min_bridge_volume",
+                v.real("min_bridge_volume", self.min_bridge_volume),
+                allow_zero=True,
+            ),
+        }
         control = self.control
         if control == "suction":
             if self.water_content is not None:
@@ -86,9 +107,10 @@ class Water:
                 )
             if self.suction is None:
                 raise ValueError(f"suction: {self.law} needs a suction [Pa]")
-            s = v.finite("suction", self.suction)
+            s = v.finite("suction", v.real("suction", self.suction))
             if s < 0:
                 raise ValueError(f"suction must be >= 0, got {s}")
+            checked["suction"] = s
         elif control == "volume":
             if self.suction is not None:
                 raise ValueError(
@@ -96,7 +118,9 @@ class Water:
                 )
             if self.water_content is None:
                 raise ValueError(f"water_content: {self.law} needs a water content")
-            v.positive("water_content", self.water_content)
+            checked["water_content"] = v.positive(
+                "water_content", v.real("water_content", self.water_content)
+            )
             if self.path == "drying":
                 raise ValueError(
                     "path: the drying path needs a suction-controlled law (under volume control "
@@ -105,17 +129,22 @@ class Water:
         else:  # constant
             if self.suction is not None or self.water_content is not None:
                 raise ValueError("constant: give force and max_distance, not suction/volume")
-            v.positive("force", self.force if self.force is not None else float("nan"))
-            v.positive(
+            checked["force"] = v.positive(
+                "force", float("nan") if self.force is None else v.real("force", self.force)
+            )
+            checked["max_distance"] = v.positive(
                 "max_distance",
-                self.max_distance if self.max_distance is not None else -1.0,
+                -1.0 if self.max_distance is None else v.real("max_distance", self.max_distance),
                 allow_zero=True,
             )
             if self.path == "drying":
                 raise ValueError("path: the constant law forms bridges at contacts only")
-        if self.law == "young_laplace_table" and self.resolution not in capillary.RESOLUTIONS:
-            raise ValueError(f"resolution must be one of {sorted(capillary.RESOLUTIONS)}")
-        v.positive("decay_constant", self.decay_constant)
+        v.choice("resolution", self.resolution, tuple(capillary.RESOLUTIONS))
+        checked["decay_constant"] = v.positive(
+            "decay_constant", v.real("decay_constant", self.decay_constant)
+        )
+        for k, x in checked.items():
+            object.__setattr__(self, k, x)
 
     @property
     def control(self) -> str:
