@@ -36,7 +36,7 @@ import numpy as np
 
 from . import _validate as v
 from .history import History, boundary_matrix
-from .scene import Scene
+from .scene import MAX_STEP_STRAIN, Scene, _check_stress_scale
 
 __all__ = [
     "PathResult",
@@ -185,9 +185,26 @@ def _measured(scene) -> np.ndarray:
 
 
 def _positive_int(name, x, lo=1):
-    if isinstance(x, bool) or int(x) != x or x < lo:
-        raise ValueError(f"{name} must be a whole number >= {lo}, got {x!r}")
-    return int(x)
+    # (TypeError or ValueError naming the parameter: NaN, inf, None, a bool, a fraction)
+    return v.count(name, x, minimum=lo)
+
+
+def _step_strain(scene, rate, name):
+    """Refuse a strain rate [1/s] whose strain per time step exceeds MAX_STEP_STRAIN (see
+    :data:`wetdem.scene.MAX_STEP_STRAIN`: past it the boundary outruns the contacts and the
+    sample collapses within a few hundred steps)."""
+    per_step = abs(rate) * scene.timestep
+    if per_step > MAX_STEP_STRAIN:
+        raise ValueError(
+            f"{name}: the strain rate {rate:.4g} 1/s is {per_step:.3g} strain per time step "
+            f"({scene.timestep:.4g} s), above the limit {MAX_STEP_STRAIN:g} per step "
+            "(wetdem.scene.MAX_STEP_STRAIN): lower it"
+        )
+    return rate
+
+
+def _rate_name(strain_rate):
+    return "strain_rate" if strain_rate is not None else "inertial_number"
 
 
 def _mean_diameter(scene) -> float:
@@ -269,6 +286,8 @@ def _drive(path: _Path, *, progress, checkpoint, checkpoint_every, fresh: bool) 
     t0 = time.perf_counter()
     before = path.state.get("seconds_before", 0.0)  # wall time of the runs before a resume
     checkpoint_every = _positive_int("checkpoint_every", checkpoint_every)
+    if checkpoint is not None:
+        _check_checkpoint_target(checkpoint)  # before anything runs, moves or is renamed
     path.setup()
     if fresh:
         path.scene.run(0)
@@ -303,10 +322,36 @@ def _drive(path: _Path, *, progress, checkpoint, checkpoint_every, fresh: bool) 
 
 
 # ====================================================================== checkpoints
+def _check_checkpoint_target(directory) -> Path:
+    """Refuse a checkpoint directory that writing would destroy (write_checkpoint replaces it
+    wholesale): an existing file, a non-empty directory that is not a path checkpoint (no
+    path.json), or a file where the ``.tmp`` / ``.old`` siblings go. Nothing is changed."""
+    d = Path(directory)
+    if d.exists() and not d.is_dir():
+        raise NotADirectoryError(
+            f"checkpoint: {d} exists and is not a directory; give the name of a new directory "
+            "or of a path checkpoint (nothing was changed)"
+        )
+    if d.is_dir() and not (d / "path.json").is_file() and any(d.iterdir()):
+        raise FileExistsError(
+            f"checkpoint: {d} is a non-empty directory without path.json, not a path "
+            "checkpoint, and writing one would replace it; give the name of a new directory or "
+            "of a path checkpoint (nothing was changed)"
+        )
+    for side in (d.with_name(d.name + ".tmp"), d.with_name(d.name + ".old")):
+        if side.exists() and not side.is_dir():
+            raise FileExistsError(
+                f"checkpoint: {side} exists and is not a directory; the checkpoint {d} writes "
+                "through that name (nothing was changed)"
+            )
+    return d
+
+
 def write_checkpoint(path: _Path, directory) -> Path:
     """Write ``directory`` (scene.npz, path.json, history.npz) atomically: a temporary
-    directory renamed over the old one."""
-    d = Path(directory)
+    directory renamed over the old one. An existing file, or a non-empty directory that is
+    not a path checkpoint, is refused before anything is written (see :func:`resume`)."""
+    d = _check_checkpoint_target(directory)
     tmp = d.with_name(d.name + ".tmp")
     if tmp.exists():
         shutil.rmtree(tmp)
@@ -345,13 +390,36 @@ def _json_default(x):
 
 def _load_checkpoint(directory):
     d = Path(directory)
-    if not (d / "path.json").exists():
+    f = d / "path.json"
+    if not f.exists():
         raise FileNotFoundError(f"checkpoint: no path checkpoint in {d}")
-    meta = json.loads((d / "path.json").read_text())
-    scene = Scene.load(d / "scene.npz")
-    with np.load(d / "history.npz", allow_pickle=False) as z:
-        ref = z["reference"]
-        cols = {k: z[k] for k in meta["fields"]}
+    try:
+        meta = json.loads(f.read_text())
+    except ValueError as e:  # (JSONDecodeError, UnicodeDecodeError)
+        raise ValueError(f"checkpoint: {f} is corrupt: not valid JSON ({e})") from e
+    if not isinstance(meta, dict):
+        raise ValueError(f"checkpoint: {f} is corrupt: expected a JSON object")
+    kinds = {"kind": str, "params": dict, "state": dict, "axis": int, "fields": list}
+    for key, typ in kinds.items():
+        if not isinstance(meta.get(key), typ):
+            raise ValueError(f"checkpoint: {f} is corrupt: {key!r} missing or not a {typ.__name__}")
+    if meta["kind"] not in _KINDS:
+        raise ValueError(
+            f"checkpoint: {f} is corrupt: unknown path kind {meta['kind']!r} (one of "
+            f"{sorted(_KINDS)})"
+        )
+    scene = Scene.load(d / "scene.npz")  # (ValueError naming that file when corrupt)
+    h = d / "history.npz"
+    try:
+        with np.load(h, allow_pickle=False) as z:
+            ref = z["reference"]
+            cols = {k: z[k] for k in meta["fields"]}
+    except (FileNotFoundError, IsADirectoryError, PermissionError):
+        raise
+    except Exception as e:
+        raise ValueError(f"checkpoint: {h} is corrupt ({type(e).__name__}: {e})") from e
+    if len({len(a) for a in cols.values()}) > 1 or any(a.ndim == 0 for a in cols.values()):
+        raise ValueError(f"checkpoint: {h} is corrupt: its columns are not of one length")
     n = len(next(iter(cols.values()))) if cols else 0
     rows = []
     for r in range(n):
@@ -366,7 +434,12 @@ def _load_checkpoint(directory):
 
 def resume(checkpoint, *, progress: bool = False, checkpoint_every: int = 10) -> PathResult:
     """Continue a path from its checkpoint directory (written by a path given ``checkpoint=``);
-    the result is bit-identical to an uninterrupted run (same thread count and version)."""
+    the result is bit-identical to an uninterrupted run (same thread count and version).
+
+    FileNotFoundError when ``checkpoint`` holds no path checkpoint; ValueError naming the file
+    (path.json, scene.npz or history.npz) and what is wrong when one of them is corrupt.
+    A path given ``checkpoint=`` refuses, before it starts and without touching anything, an
+    existing file of that name or a non-empty directory that is not a path checkpoint."""
     meta, scene, history = _load_checkpoint(checkpoint)
     cls = _KINDS[meta["kind"]]
     state = meta["state"]
@@ -465,6 +538,7 @@ def isotropic(
     :class:`ConvergenceError` (holding the result) past ``max_steps``. The servo's rates are
     those of :func:`servo_rates` at ``inertial_number``: a packed sample is loaded
     quasi-statically (use :func:`wetdem.packing.periodic` to compact a gas)."""
+    _check_stress_scale("stress", v.positive("stress", stress), scene.material)
     params = {
         "stress": v.positive("stress", stress),
         "tolerance": v.positive("tolerance", tolerance),
@@ -585,7 +659,10 @@ def triaxial(
     rate: on 300 spheres at I = 1e-3 the largest lateral error was 2.5 %, 1.8 %, 0.34 % for
     gains of 30, 100, 300 x, and 1000 x oscillated). One record every ``record_every`` of
     axial strain (default ``axial_strain / 100``), each with ``lateral_error`` (largest
-    relative error of the lateral stresses) and ``relaxed_steps``.
+    relative error of the lateral stresses) and ``relaxed_steps``. A rate whose strain per
+    time step exceeds :data:`wetdem.scene.MAX_STEP_STRAIN` (1e-3: the boundary would outrun the
+    contacts) and a ``record_every`` above ``axial_strain`` are refused (ValueError); a cell or
+    box that collapses during the run stops it with :class:`wetdem.SimulationError`.
     The lateral servos are PI (:meth:`wetdem.Scene.set_stress_target`) with an integral time
     ``integral_time`` (default the time of 0.2 % axial strain; 0: proportional only): a
     dense wet sample kept a steady 1-1.4 % lateral error with the proportional servo alone
@@ -606,16 +683,21 @@ def triaxial(
     (mean over the last quarter of the strain), ``lateral_error_max`` (after the first 2 % of
     the path), the mean ``inertial_number``.
     """
-    if axis not in (0, 1, 2):
-        raise ValueError(f"axis must be 0, 1 or 2, got {axis!r}")
+    axis = v.count("axis", axis, maximum=2)
     confining = v.positive("confining", confining)
+    _check_stress_scale("confining", confining, scene.material)
     if strain_rate is None and inertial_number is None:
         inertial_number = 1e-3
     rate = _rate_of(scene, strain_rate, inertial_number, confining)
+    _step_strain(scene, rate, _rate_name(strain_rate))
     eps = v.positive("axial_strain", axial_strain)
     if eps >= 1:
         raise ValueError(f"axial_strain must be < 1, got {eps}")
     every = eps / 100 if record_every is None else v.positive("record_every", record_every)
+    if every > eps:  # one record interval would strain past the target
+        raise ValueError(f"record_every ({every:g}) must be <= axial_strain ({eps:g})")
+    if lateral_max_rate is not None:
+        _step_strain(scene, v.positive("lateral_max_rate", lateral_max_rate), "lateral_max_rate")
     dt = scene.timestep
     i_rate = rate * _mean_diameter(scene) * math.sqrt(scene.material.density / confining)
     auto_gain, auto_max = servo_rates(scene, confining, i_rate)
@@ -992,7 +1074,10 @@ def simple_shear(
     if strain_rate is None and inertial_number is None:
         inertial_number = 1e-3
     rate = _rate_of(scene, strain_rate, inertial_number, ref)
+    _step_strain(scene, rate, _rate_name(strain_rate))
     every = gam / 100 if record_every is None else v.positive("record_every", record_every)
+    if every > gam:  # one record interval would shear past the target
+        raise ValueError(f"record_every ({every:g}) must be <= shear_strain ({gam:g})")
     i_rate = rate * _mean_diameter(scene) * math.sqrt(scene.material.density / ref)
     gain, max_rate = servo_rates(scene, ref, i_rate)
     params = {
@@ -1081,16 +1166,20 @@ def oedometric(
     lateral strains held at zero, until the axial stress reaches ``stress`` [Pa] (loading if
     above the current one, unloading if below). Rate from ``strain_rate`` or an
     ``inertial_number`` (default 1e-3) at the target stress; one record every ``record_every``
-    of axial strain; records add ``axial_stress`` [Pa] and ``k0`` :math:`= \sigma_r /
-    \sigma_a`."""
-    if axis not in (0, 1, 2):
-        raise ValueError(f"axis must be 0, 1 or 2, got {axis!r}")
+    of axial strain (at most 0.1: the target is detected once per record); records add
+    ``axial_stress`` [Pa] and ``k0`` :math:`= \sigma_r / \sigma_a`. Refused: a rate past
+    :data:`wetdem.scene.MAX_STEP_STRAIN` per step, a target past the material's Young modulus."""
+    axis = v.count("axis", axis, maximum=2)
     target = v.positive("stress", stress)
+    _check_stress_scale("stress", target, scene.material)
     now = float(_measured(scene)[axis])
     if strain_rate is None and inertial_number is None:
         inertial_number = 1e-3
     rate = _rate_of(scene, strain_rate, inertial_number, target)
+    _step_strain(scene, rate, _rate_name(strain_rate))
     every = v.positive("record_every", record_every)
+    if every > 0.1:  # the target is detected once per record: 10 % strain would overshoot it
+        raise ValueError(f"record_every must be <= 0.1 (axial strain per record), got {every:g}")
     params = {
         "stress": target,
         "axis": int(axis),

@@ -10,11 +10,26 @@ import numpy as np
 from . import _core
 from . import _validate as v
 from .domain import PeriodicCell, WallBox
-from .errors import SimulationError
+from .errors import CellTooSmallError, SimulationError
 from .materials import Material
 from .water import Water
 
-__all__ = ["Scene", "estimate_timestep"]
+__all__ = ["Scene", "estimate_timestep", "MAX_STEP_STRAIN"]
+
+#: Largest boundary strain per time step (strain rate x time step) accepted by
+#: :meth:`Scene.set_strain_rate`, :meth:`Scene.set_velocity_gradient`, the :attr:`timestep`
+#: setter and the paths. (During a run the core stops a boundary, a servo's included, past
+#: ``scene._core.max_step_strain`` = 100 x this: a servo running away. An unstable servo
+#: oscillating around its target reached 0.017 per step.) Above it the affine motion between
+#: touching neighbours, 2 eps R per step, outruns the contacts: overlaps of 0.1-1 % of R, as in
+#: quasi-static packings, would build up within a step or two, the Verlet skin (0.25 R) would
+#: last a few dozen steps and a box or cell would halve in under 700 steps. The packings'
+#: servos stay at 5e-4 per step.
+MAX_STEP_STRAIN = float(getattr(_core, "MAX_STEP_STRAIN", 1e-3))
+#: Centres closer than this fraction of the smaller radius are refused as coincident: the
+#: contact normal is undefined and the overlap is the pair's whole size.
+COINCIDENT_FRACTION = 1e-3
+_INDEX_MAX = 2**63 - 1  # the core counts steps in int64
 
 _STRESS_PARTS = {"total": 0, "contact": 1, "capillary": 2}
 
@@ -43,7 +58,15 @@ def estimate_timestep(radii, material: Material, coordination: int = 12) -> floa
     of the overlap (a dashpot is accounted for by the check against the contact network,
     :meth:`Scene.critical_timestep`).
     """
-    r = np.asarray(radii, dtype=float)
+    if not isinstance(material, Material):
+        raise TypeError(f"material must be a wetdem.Material, got {type(material).__name__}")
+    r = v.array("radii", radii, (-1,))
+    if r.size == 0:
+        raise ValueError("radii: empty (no particles)")
+    if np.any(r <= 0):
+        k = int(np.argmax(r <= 0))
+        raise ValueError(f"radii must be > 0, got radii[{k}] = {r[k]}")
+    coordination = v.positive("coordination", v.real("coordination", coordination))
     rmin = float(r.min())
     m = material.density * 4.0 / 3.0 * math.pi * rmin**3
     if material.law == "linear":
@@ -87,25 +110,176 @@ def _apply_material(core, material: Material) -> None:
         raise ValueError(f"material.law: unknown contact law {material.law!r}")
 
 
+def _real(name: str, value, shape: tuple) -> np.ndarray:
+    """:func:`_validate.array`, refusing booleans and complex numbers, which numpy would cast
+    silently (``radii=[True, True]`` is not 1 m, ``1e-3 + 1j`` not 1e-3)."""
+    try:
+        kind = np.asarray(value).dtype.kind
+    except (TypeError, ValueError):  # ragged or odd input: let the validator explain
+        kind = "O"
+    if kind == "b":
+        raise TypeError(f"{name} must be numbers, got booleans")
+    if kind == "c":
+        raise TypeError(f"{name} must be real numbers, got complex values")
+    return v.array(name, value, shape)
+
+
+def _widths(h: np.ndarray) -> np.ndarray:
+    """Distances between opposite faces of the cell whose columns are ``h`` [m]."""
+    a, b, c = h[:, 0], h[:, 1], h[:, 2]
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):  # (inf/NaN: too small)
+        vol = abs(float(np.linalg.det(h)))
+        return np.array(
+            [vol / np.linalg.norm(np.cross(b, c)), vol / np.linalg.norm(np.cross(c, a))]
+            + [vol / np.linalg.norm(np.cross(a, b))]
+        )
+
+
+def _cell_size_error(h, rmax, skin, reach, cause=None):
+    """The message of a cell narrower than twice the interaction distance, or None.
+
+    ``reach``: the interaction range beyond contact [m]; ``cause``: the parameter behind it
+    (default: the largest of the three terms)."""
+    d = 2.0 * rmax
+    cut = d + reach + skin
+    w = _widths(np.asarray(h, dtype=float))
+    bad = np.flatnonzero(~(w >= 2.0 * cut))
+    if len(bad) == 0:
+        return None
+    k = int(bad[0])
+    if cause is None:
+        terms = {"radii": d, "interaction_range": reach, "skin": skin}
+        cause = max(terms, key=terms.get)
+    advice = {
+        "radii": "the cell holds too few particles for their size: use more particles or a "
+        "larger cell",
+        "skin": "lower skin (default 0.25 x the median radius)",
+        "interaction_range": "lower interaction_range",
+    }.get(cause, f"lower {cause}: the liquid bridges would reach {reach:.4g} m")
+    return (
+        f"{cause}: periodic cell too small: width {w[k]:.4g} m along cell vector {k} is below "
+        f"twice the largest interaction distance, 2 x {cut:.4g} m (largest diameter {d:.4g} m "
+        f"+ interaction range {reach:.4g} m + skin {skin:.4g} m), which the minimum-image "
+        f"neighbour search needs; {advice}"
+    )
+
+
+def _coincident(positions: np.ndarray, radii: np.ndarray, h=None):
+    """The first pair (i, j, distance) whose centres are closer than COINCIDENT_FRACTION x the
+    smaller radius, or None. KD-tree (O(N log N)); periodic (``h`` the cell vectors): in
+    fractional coordinates, periodic, with the metric distance of the nearest image."""
+    from scipy.spatial import cKDTree
+
+    n = len(radii)
+    if n < 2:
+        return None
+    reach = COINCIDENT_FRACTION * float(np.max(radii))  # covers every pair's own threshold
+    if h is None:
+        pts = positions
+        pairs = cKDTree(pts).query_pairs(reach, output_type="ndarray")
+    else:
+        h = np.asarray(h, dtype=float)
+        frac = np.linalg.solve(h, positions.T).T
+        frac -= np.floor(frac)
+        frac[frac >= 1.0] = 0.0  # (-tiny wraps to 1.0 after the subtraction)
+        smin = float(np.linalg.svd(h, compute_uv=False).min())
+        pairs = cKDTree(frac, boxsize=1.0).query_pairs(
+            min(reach / smin, 0.49), output_type="ndarray"
+        )
+        pts = frac
+    if len(pairs) == 0:
+        return None
+    i, j = pairs[:, 0], pairs[:, 1]
+    dx = pts[j] - pts[i]
+    if h is not None:
+        dx = (dx - np.round(dx)) @ h.T
+    dist = np.linalg.norm(dx, axis=1)
+    close = dist < COINCIDENT_FRACTION * np.minimum(radii[i], radii[j])
+    if not np.any(close):
+        return None
+    lo, hi = np.minimum(i, j)[close], np.maximum(i, j)[close]
+    k = int(np.lexsort((hi, lo))[0])
+    return int(lo[k]), int(hi[k]), float(dist[close][k])
+
+
+def _check_coincident(positions, radii, h=None) -> None:
+    hit = _coincident(positions, radii, h)
+    if hit is not None:
+        i, j, d = hit
+        raise ValueError(
+            f"positions: particles {i} and {j} have coincident centres (distance {d:.3g} m, "
+            f"below {COINCIDENT_FRACTION:g} x the smaller radius): their contact has no "
+            "normal and their overlap is their whole size"
+        )
+
+
+def _check_motion(velocities, angular_velocities, radii, dt) -> None:
+    """Initial velocities that the first step resolves: a sphere moves less than half its
+    radius per step (the core's own check, which would stop the run at step 0) and turns by
+    less than 0.5 rad per step (its surface moves less than half its radius)."""
+
+    def norm(x):  # (rows of 1e300 do not overflow)
+        m = np.max(np.abs(x), axis=1)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return m * np.linalg.norm(np.nan_to_num(x / np.where(m > 0, m, 1.0)[:, None]), axis=1)
+
+    if velocities is not None:
+        step = dt * norm(velocities)
+        bad = np.flatnonzero(~(step <= 0.5 * radii))
+        if len(bad):
+            i = int(bad[0])
+            raise ValueError(
+                f"velocities[{i}]: speed {step[i] / dt:.4g} m/s moves particle {i} by "
+                f"{step[i]:.4g} m per time step ({dt:.4g} s), more than half its radius "
+                f"{radii[i]:.4g} m: the run would stop at once (lower the speed or the timestep)"
+            )
+    if angular_velocities is not None:
+        turn = dt * norm(angular_velocities)
+        bad = np.flatnonzero(~(turn <= 0.5))
+        if len(bad):
+            i = int(bad[0])
+            raise ValueError(
+                f"angular_velocities[{i}]: spin {turn[i] / dt:.4g} rad/s turns particle {i} by "
+                f"{turn[i]:.4g} rad per time step ({dt:.4g} s), more than 0.5 rad: the rotation "
+                "is not resolved (lower the spin or the timestep)"
+            )
+
+
+def _check_stress_scale(name: str, stress: float, material: Material) -> None:
+    """A stress past the grains' Young modulus needs contact overlaps beyond the radii (linear:
+    sigma ~ Y delta / R; Hertz: sigma ~ E (delta / R)^1.5): no packing carries it."""
+    if isinstance(material, Material) and abs(stress) > material.young:
+        raise ValueError(
+            f"{name} = {stress:.4g} Pa exceeds the material's young modulus "
+            f"{material.young:.4g} Pa: the contacts would need overlaps beyond the sphere radii"
+        )
+
+
 class Scene:
     """Spheres in a periodic cell or a wall box, with one contact law.
 
     Parameters
     ----------
     positions : (N, 3) array [m]
-        Sphere centres, inside the domain.
+        Sphere centres, inside the domain; no two closer than ``COINCIDENT_FRACTION`` (1e-3)
+        x the smaller radius (coincident centres have no contact normal).
     radii : (N,) array [m]
-        Sphere radii, > 0.
+        Sphere radii, > 0 (real numbers: booleans and complex values are refused). In a wall
+        box each diameter is at most the wall spacing; in a periodic cell each cell width is
+        at least twice the largest interaction distance (largest diameter + interaction_range +
+        skin), else :class:`~wetdem.errors.CellTooSmallError` names the term that is too large.
     material : Material
         Contact law and grain properties.
     domain : PeriodicCell or WallBox
     velocities, angular_velocities : (N, 3) arrays, optional
-        Initial velocities [m/s] and angular velocities [rad/s] (default zero).
+        Initial velocities [m/s] and angular velocities [rad/s] (default zero); a sphere may
+        move at most half its radius, and turn by at most 0.5 rad, per time step.
     timestep : float, optional
         Time step [s]. Default: 0.8 x :func:`estimate_timestep` with 12 neighbours (linear)
         or 0.2 x the Rayleigh time (Hertz-Mindlin). A value past the stability limit is
         refused; the limit is re-checked against the real contacts at each neighbour rebuild
-        (``check_stability``).
+        (``check_stability``). It can be changed later through the :attr:`timestep` property
+        (validated the same way).
     local_damping : float
         Cundall's non-viscous damping coefficient alpha in [0, 1) (YADE default 0.2) for
         quasi-static work; 0 for dynamics.
@@ -140,7 +314,7 @@ class Scene:
         track_energy: bool = False,
         check_stability: bool = True,
     ):
-        radii = v.array("radii", radii, (-1,))
+        radii = _real("radii", radii, (-1,))
         n = radii.shape[0]
         if n == 0:
             raise ValueError("radii: the scene is empty (no particles)")
@@ -156,9 +330,14 @@ class Scene:
         if not np.all(np.isfinite(mass)):
             i = int(np.argmax(~np.isfinite(mass)))
             raise ValueError(f"radii[{i}] = {radii[i]} is too large (its mass overflows)")
-        positions = v.array("positions", positions, (n, 3))
+        positions = _real("positions", positions, (n, 3))
         if not isinstance(material, Material):
             raise TypeError(f"material must be a wetdem.Material, got {type(material).__name__}")
+        rotations = v.flag("rotations", rotations)
+        track_energy = v.flag("track_energy", track_energy)
+        check_stability = v.flag("check_stability", check_stability)
+        skin = 0.25 * float(np.median(radii)) if skin is None else v.positive("skin", skin)
+        interaction_range = v.positive("interaction_range", interaction_range, allow_zero=True)
         self.material = material
         self.domain = domain
         core = _core.Scene()
@@ -172,6 +351,10 @@ class Scene:
                     f"positions: particle {i} at {positions[i].tolist()} is outside the "
                     "periodic cell (fractional coordinates must be in [0, 1))"
                 )
+            msg = _cell_size_error(domain.matrix, float(radii.max()), skin, interaction_range)
+            if msg is not None:
+                raise CellTooSmallError(msg)
+            _check_coincident(positions, radii, domain.matrix)
             core.set_periodic(domain.matrix)
         elif isinstance(domain, WallBox):
             out = np.any((positions < domain.lower) | (positions > domain.upper), axis=1)
@@ -180,23 +363,27 @@ class Scene:
                 raise ValueError(
                     f"positions: particle {i} at {positions[i].tolist()} is outside the wall box"
                 )
+            self._check_fits_box(radii, domain.lower, domain.upper)
+            _check_coincident(positions, radii)
             core.set_walls(domain.lower, domain.upper)
         else:
             raise TypeError("domain must be a wetdem.PeriodicCell or a wetdem.WallBox")
         _apply_material(core, material)
+        vel = w = None
         if velocities is not None:
-            core.set_state("velocities", v.array("velocities", velocities, (n, 3)))
+            vel = _real("velocities", velocities, (n, 3))
+            core.set_state("velocities", vel)
         if angular_velocities is not None:
-            w = v.array("angular_velocities", angular_velocities, (n, 3))
+            w = _real("angular_velocities", angular_velocities, (n, 3))
             core.set_state("angular_velocities", w)
         core.local_damping = v.in_range("local_damping", local_damping, 0.0, 1.0, hi_open=True)
         if gravity is not None:
-            core.gravity = v.array("gravity", gravity, (3,))
-        core.rotations = bool(rotations)
-        core.track_energy = bool(track_energy)
-        core.check_stability = bool(check_stability)
-        core.skin = 0.25 * float(np.median(radii)) if skin is None else v.positive("skin", skin)
-        core.range = v.positive("interaction_range", interaction_range, allow_zero=True)
+            core.gravity = _real("gravity", gravity, (3,))
+        core.rotations = rotations
+        core.track_energy = track_energy
+        core.check_stability = check_stability
+        core.skin = skin
+        core.range = interaction_range
         self._core = core
 
         limit = _checked_timestep(radii, material, coordination=1)
@@ -211,6 +398,7 @@ class Scene:
                 f"timestep {timestep:.4g} s is past the stability limit {limit:.4g} s "
                 "(two-body limit of the stiffest, lightest particle)"
             )
+        _check_motion(vel, w, radii, timestep)
         core.rebuild()
         current = core.critical_timestep()
         if check_stability and timestep > current:
@@ -220,33 +408,70 @@ class Scene:
             )
         core.dt = timestep
 
+    @staticmethod
+    def _check_fits_box(radii, lower, upper) -> None:
+        """Every sphere narrower than the box: its diameter at most each wall spacing (a centre
+        inside the box then overlaps a wall by at most its radius)."""
+        width = np.asarray(upper, float) - np.asarray(lower, float)
+        i = int(np.argmax(radii))
+        k = int(np.argmin(width))
+        if 2.0 * radii[i] > width[k]:
+            raise ValueError(
+                f"radii[{i}] = {radii[i]:.4g} m: the sphere's diameter {2 * radii[i]:.4g} m "
+                f"exceeds the wall box along axis {k} (walls {width[k]:.4g} m apart)"
+            )
+
     def set_material(self, material: Material) -> None:
         """Switch the contact parameters (e.g. the friction used during compaction, seed 004).
 
         The law family and density must stay those of the scene (masses are kept); the time
-        step is re-checked against the new stiffness.
+        step is re-checked against the new stiffness first: a refused material leaves the
+        scene as it was (lower :attr:`timestep` first to switch to a stiffer one).
         """
         if not isinstance(material, Material):
             raise TypeError(f"material must be a wetdem.Material, got {type(material).__name__}")
         if material.law != self.material.law or material.density != self.material.density:
             raise ValueError("material: the law and density cannot change in a scene")
-        _apply_material(self._core, material)
-        self.material = material
-        limit = estimate_timestep(self.radii, material, coordination=1)
+        limit = _checked_timestep(self.radii, material, coordination=1)
         if self.timestep > limit:
             raise ValueError(
                 f"material: the time step {self.timestep:.4g} s is past the new stability "
-                f"limit {limit:.4g} s"
+                f"limit {limit:.4g} s (set a smaller Scene.timestep first)"
             )
+        _apply_material(self._core, material)
+        self.material = material
 
     # ---------------------------------------------------------------- checkpoints
     _CHECKPOINT_FORMAT = 1
+    # capillary laws in the order of the core's CapillaryModel (wet_scalars[0])
+    _CAPILLARY_MODELS = (
+        "none",
+        "young_laplace",
+        "young_laplace_table",
+        "toroidal",
+        "willett",
+        "willett_simple",
+        "rabinovich",
+        "soulie",
+        "richefeu",
+        "constant",
+    )
 
-    def save(self, path) -> None:
+    def save(self, path):
         """Write an exact checkpoint (``.npz``): every field of the state, interaction history
         and bridge state included. :meth:`load` continues it bit-identically (same thread
-        count, same wetdem version)."""
+        count, same wetdem version).
+
+        ``path`` is a file name (str or path-like; an open binary file is written as is).
+        ``.npz`` is appended to a name that does not end with it, as NumPy does, and the name
+        written is returned as a :class:`pathlib.Path`; :meth:`load` accepts the name given
+        here as well as the one returned. The file is written under a temporary name in the
+        same directory and renamed over the target, so an interrupted save leaves the
+        previous checkpoint intact. An existing directory is refused (IsADirectoryError), as
+        is a directory that does not exist (FileNotFoundError).
+        """
         import json
+        import os
 
         state = dict(_core.checkpoint_save(self._core))
         meta = {
@@ -264,18 +489,46 @@ class Scene:
                 "upper": self.domain.upper.tolist(),
             }
         state["t_wet"] = np.array(state["t_wet"])
-        np.savez(path, meta=np.array(json.dumps(meta)), **state)
+        if hasattr(path, "write"):  # an open file: no name to fix
+            np.savez(path, meta=np.array(json.dumps(meta)), **state)
+            return path
+        target = self._checkpoint_file(path, writing=True)
+        tmp = target.with_name(f".{target.name}.{os.getpid()}.tmp")
+        try:
+            with open(tmp, "wb") as f:
+                np.savez(f, meta=np.array(json.dumps(meta)), **state)
+            os.replace(tmp, target)
+        finally:
+            if tmp.exists():
+                tmp.unlink()
+        return target
 
     @classmethod
     def load(cls, path) -> Scene:
-        """Read a checkpoint written by :meth:`save`."""
-        import json
+        """Read a checkpoint written by :meth:`save`.
 
-        with np.load(path, allow_pickle=False) as z:
-            meta = json.loads(str(z["meta"]))
-            state = {k: z[k] for k in z.files if k != "meta"}
+        ``path``: the name given to :meth:`save` or the one it returned (``name`` not ending
+        in ``.npz`` is read as ``name.npz`` when that exists, as save wrote it), or an open
+        binary file.
+
+        Raises FileNotFoundError when there is no such file, IsADirectoryError for a
+        directory, PermissionError when it cannot be opened; ValueError, whose message names
+        the file and what is wrong with it, for anything that is not a complete and valid
+        checkpoint: not an ``.npz`` archive (empty, text, a ``.npy``), a damaged or truncated
+        archive, missing entries, metadata that is not JSON or fails the checks of the public
+        constructors (:meth:`Material.linear` / :meth:`Material.hertz_mindlin`,
+        :class:`Water`, :class:`PeriodicCell`, :class:`WallBox`), or a state array of the
+        wrong dtype or size, an index out of range, an enum or a physical quantity out of its
+        range (the field is named: ``checkpoint field p_omega has 0 values, expected 180 (3
+        per particle)``). Nothing is half-loaded: the error comes before any scene exists.
+        """
+        name, meta, state = cls._read_checkpoint(path)
+
+        def bad(what):
+            return ValueError(f"{name}: not a valid wetdem checkpoint: {what}")
+
         if meta.get("format") != cls._CHECKPOINT_FORMAT:
-            raise ValueError(f"path: unsupported checkpoint format {meta.get('format')!r}")
+            raise ValueError(f"{name}: unsupported checkpoint format {meta.get('format')!r}")
         if meta.get("version") != _core.__version__:
             import warnings
 
@@ -284,26 +537,194 @@ class Scene:
                 f"{_core.__version__}: continuation may not be bit-identical",
                 stacklevel=2,
             )
+        for key in ("material", "domain", "water"):
+            if key not in meta:
+                raise bad(f"its metadata has no {key!r} entry")
         self = cls.__new__(cls)
-        self.material = Material(**meta["material"])
-        dom = meta["domain"]
-        if dom["kind"] == "periodic":
-            self.domain = PeriodicCell(np.array(dom["matrix"]))
-        else:
-            self.domain = WallBox(dom["lower"], dom["upper"])
-        table = None
-        if meta["water"] is not None:
-            self.water = Water(**meta["water"])
-            if self.water.law == "young_laplace_table":
-                from . import capillary
+        part = "material"
+        try:
+            self.material = cls._checkpoint_material(meta["material"])
+            part = "domain"
+            self.domain = cls._checkpoint_domain(meta["domain"])
+            part = "water"
+            water = meta["water"]
+            if water is not None and not isinstance(water, dict):
+                raise ValueError(f"expected a mapping or null, got {type(water).__name__}")
+            table = None
+            if water is not None:
+                try:
+                    self.water = Water(**water)
+                except TypeError as e:  # an unknown or missing field
+                    raise ValueError(str(e)) from None
+                if self.water.law == "young_laplace_table":
+                    from . import capillary
 
-                table = capillary.get_table(self.water.contact_angle, self.water.resolution)
+                    table = capillary.get_table(self.water.contact_angle, self.water.resolution)
+        except (TypeError, ValueError) as e:
+            raise bad(f"metadata {part!r}: {e}") from e
         self._table = table
-        state["t_wet"] = int(state["t_wet"])
         core = _core.Scene()
-        _core.checkpoint_load(core, state, table)
+        try:
+            _core.checkpoint_load(core, state, table)  # checks every field first
+        except ValueError as e:
+            raise bad(str(e)) from e
+        cls._check_checkpoint_meta(self, state, bad)
         self._core = core
         return self
+
+    @staticmethod
+    def _checkpoint_file(path, *, writing: bool):
+        """The file :meth:`Scene.save` writes for ``path`` (``.npz`` appended as NumPy does), or
+        the one :meth:`Scene.load` reads (``path`` itself, else ``path.npz``)."""
+        import os
+        from pathlib import Path
+
+        given = Path(os.fsdecode(os.fspath(path)))
+        named = given if given.name.endswith(".npz") else given.with_name(given.name + ".npz")
+        if writing:
+            for p in (given, named):
+                if p.is_dir():
+                    raise IsADirectoryError(
+                        f"save: {p} is a directory; give a file name, e.g. {p / 'scene.npz'}"
+                    )
+            if not named.parent.is_dir():
+                raise FileNotFoundError(
+                    f"save: the directory {named.parent} of {named} does not exist"
+                )
+            return named
+        if named is not given and named.is_file():
+            return named  # what save(path) wrote
+        if given.is_dir():
+            raise IsADirectoryError(f"load: {given} is a directory, not a checkpoint file")
+        if given.exists():
+            return given
+        raise FileNotFoundError(f"load: no checkpoint file {given}")
+
+    @staticmethod
+    def _read_checkpoint(path):
+        """(name, meta, arrays) of a checkpoint file; ValueError naming it when it is none."""
+        import json
+
+        if hasattr(path, "read"):  # an open file
+            name, src = getattr(path, "name", repr(path)), path
+        else:
+            name = src = Scene._checkpoint_file(path, writing=False)
+
+        def bad(what):
+            return ValueError(f"{name}: not a valid wetdem checkpoint: {what}")
+
+        if src is not path:
+            with open(src, "rb") as f:  # (OSError: unreadable, named by Python)
+                head = f.read(6)
+            if not head:
+                raise bad("the file is empty")
+            if head.startswith(b"\x93NUMPY"):
+                raise bad("it is a single .npy array, not the .npz archive Scene.save writes")
+            if not head.startswith(b"PK"):
+                raise bad("it is not an .npz archive (no zip signature)")
+        try:
+            z = np.load(src, allow_pickle=False)
+        except (FileNotFoundError, IsADirectoryError, PermissionError):
+            raise
+        except Exception as e:
+            raise bad(f"a damaged or truncated .npz archive ({type(e).__name__}: {e})") from e
+        if not isinstance(z, np.lib.npyio.NpzFile):
+            raise bad(f"not an .npz archive (read as {type(z).__name__})")
+        arrays = {}
+        with z:
+            if "meta" not in z.files:
+                raise bad("it has no 'meta' entry (not written by Scene.save)")
+            for k in z.files:
+                try:
+                    arrays[k] = z[k]
+                except Exception as e:
+                    raise bad(f"entry {k!r} cannot be read ({type(e).__name__}: {e})") from e
+        m = arrays.pop("meta")
+        if m.shape != () or m.dtype.kind != "U":
+            raise bad(f"'meta' is a {m.dtype} array of shape {m.shape}, expected a JSON string")
+        try:
+            meta = json.loads(str(m))
+        except ValueError as e:
+            raise bad(f"'meta' is not valid JSON ({e})") from e
+        if not isinstance(meta, dict):
+            raise bad(f"'meta' is a JSON {type(meta).__name__}, expected an object")
+        return name, meta, arrays
+
+    @staticmethod
+    def _checkpoint_material(d) -> Material:
+        """The Material of a checkpoint's metadata, through the validated factories."""
+        if not isinstance(d, dict):
+            raise ValueError(f"expected a mapping, got {type(d).__name__}")
+        fields = [f.name for f in dataclasses.fields(Material)]
+        unknown = sorted(set(d) - set(fields))
+        if unknown:
+            raise ValueError(f"unknown field(s) {unknown}")
+        missing = [k for k in fields if k not in d]
+        if missing:
+            raise ValueError(f"missing field(s) {missing}")
+        common = {k: d[k] for k in ("young", "friction_angle", "density", "restitution")}
+        if d["law"] == "linear":
+            if d["poisson"] is not None:
+                raise ValueError(f"poisson must be null for the linear law, got {d['poisson']!r}")
+            return Material.linear(stiffness_ratio=d["stiffness_ratio"], **common)
+        if d["law"] == "hertz_mindlin":
+            if d["stiffness_ratio"] is not None:
+                raise ValueError(
+                    f"stiffness_ratio must be null for hertz_mindlin, got {d['stiffness_ratio']!r}"
+                )
+            return Material.hertz_mindlin(poisson=d["poisson"], **common)
+        raise ValueError(f"law: unknown contact law {d['law']!r} ('linear' or 'hertz_mindlin')")
+
+    @staticmethod
+    def _checkpoint_domain(d):
+        if not isinstance(d, dict):
+            raise ValueError(f"expected a mapping, got {type(d).__name__}")
+        kind = d.get("kind")
+        keys = {"periodic": ("matrix",), "walls": ("lower", "upper")}.get(kind)
+        if keys is None:
+            raise ValueError(f"kind must be 'periodic' or 'walls', got {kind!r}")
+        for k in keys:
+            if k not in d:
+                raise ValueError(f"a {kind} domain needs {k!r}")
+        if kind == "periodic":
+            return PeriodicCell(np.array(d["matrix"], dtype=float))
+        return WallBox(d["lower"], d["upper"])
+
+    @staticmethod
+    def _check_checkpoint_meta(scene, state, bad) -> None:
+        """The metadata against the (already checked) state arrays."""
+        sc = state["scalars"]
+        periodic = isinstance(scene.domain, PeriodicCell)
+        if bool(sc[0]) != periodic:
+            raise bad(
+                f"metadata domain is {'periodic' if periodic else 'walls'} but checkpoint field "
+                f"scalars[0] (periodic) = {sc[0]:g}"
+            )
+        contact = ("linear", "hertz_mindlin")[int(sc[1])]
+        if contact != scene.material.law:
+            raise bad(
+                f"metadata material law is {scene.material.law!r} but checkpoint field scalars[1] "
+                f"(model) = {sc[1]:g} ({contact})"
+            )
+        model = Scene._CAPILLARY_MODELS[int(state["wet_scalars"][0])]
+        water = getattr(scene, "water", None)
+        law = water.law if water is not None else "none"
+        if law != model:
+            raise bad(
+                f"metadata water law is {law!r} but checkpoint field wet_scalars[0] (model) = "
+                f"{state['wet_scalars'][0]:g} ({model})"
+            )
+        r, m = state["p_radius"], state["p_mass"]
+        with np.errstate(over="ignore"):
+            want = scene.material.density * 4.0 / 3.0 * np.pi * r * r * r
+        off = ~(np.abs(m - want) <= 1e-12 * want)
+        if np.any(off):
+            i = int(np.argmax(off))
+            raise bad(
+                f"checkpoint field p_mass[{i}] = {m[i]:.7g} is not the mass {want[i]:.7g} of a "
+                f"sphere of radius p_radius[{i}] = {r[i]:.7g} and the metadata material's density "
+                f"{scene.material.density:g}"
+            )
 
     # ---------------------------------------------------------------- running
     def run(
@@ -312,16 +733,19 @@ class Scene:
         """Advance ``steps`` time steps (GIL released), in chunks of ``chunk`` steps.
 
         Raises SimulationError when the run blows up (non-finite state, runaway displacement,
-        time step past the stability bound of the contacts, particle leaving the box). With
+        time step past the stability bound of the contacts, particle leaving the box, walls
+        closer than the largest diameter, a periodic cell inverted or narrower than twice the
+        interaction distance, a servo running away: boundary strain per step past 100 x
+        :data:`MAX_STEP_STRAIN`). With
         ``keep_last_good`` the state at the start of the failing chunk is kept:
-        :meth:`restore_last_good` puts it back (then save it, or go on with a smaller time
-        step). ``run(0)`` evaluates the forces and bridges of the current state without moving.
+        :meth:`restore_last_good` puts it back (then save it, or go on with a smaller
+        :attr:`timestep`, a lower strain rate or load). ``run(0)`` evaluates the forces and
+        bridges of the current state without moving.
         """
-        if int(steps) != steps or steps < 0:
-            raise ValueError(f"steps must be a whole number >= 0, got {steps!r}")
-        if int(chunk) != chunk or chunk < 1:
-            raise ValueError(f"chunk must be a whole number >= 1, got {chunk!r}")
-        steps = int(steps)
+        steps = v.count("steps", steps, maximum=_INDEX_MAX)
+        chunk = v.count("chunk", chunk, minimum=1, maximum=_INDEX_MAX)
+        progress = v.flag("progress", progress)
+        keep_last_good = v.flag("keep_last_good", keep_last_good)
         bar = None
         if progress:
             from tqdm.auto import tqdm
@@ -329,7 +753,11 @@ class Scene:
             bar = tqdm(total=steps, unit="step")
         done = 0
         if steps == 0:  # evaluate forces (and bridges) of the current state, no motion
+            snap = _core.checkpoint_save(self._core) if keep_last_good else None
             self._core.run(0)
+            if self._core.error:
+                self._last_good = snap
+                raise SimulationError(self._core.error, self._core.error_step)
         try:
             while done < steps:
                 k = min(int(chunk), steps - done)
@@ -402,16 +830,52 @@ class Scene:
 
     def set_positions(self, positions) -> None:
         """Move the spheres to ``positions`` (N, 3) [m]; interaction history (tangential
-        springs, bridges) is kept for the pairs that remain neighbours."""
-        x = v.array("positions", positions, (self.n, 3))
+        springs, bridges) is kept for the pairs that remain neighbours.
+
+        Checked as the constructor does, against the current domain: centres inside the wall
+        box, or inside the periodic cell (fractional coordinates in [0, 1), within a margin of
+        the skin plus the largest diameter: positions read back drift out of the cell between
+        neighbour rebuilds), and no coincident centres."""
+        x = _real("positions", positions, (self.n, 3))
+        r = np.array(self.radii)
+        if self.periodic:
+            h = self.cell_matrix
+            frac = np.linalg.solve(h, x.T).T
+            margin = (float(self._core.skin) + 2.0 * float(r.max())) / _widths(h)
+            out = np.any((frac < -margin) | (frac >= 1.0 + margin), axis=1)
+            if np.any(out):
+                i = int(np.argmax(out))
+                raise ValueError(
+                    f"positions: particle {i} at {x[i].tolist()} is outside the periodic cell "
+                    "(fractional coordinates must be in [0, 1), up to a margin of the skin plus "
+                    "the largest diameter)"
+                )
+            _check_coincident(x, r, h)
+        else:
+            lo, hi = self.walls
+            out = np.any((x < lo) | (x > hi), axis=1)
+            if np.any(out):
+                i = int(np.argmax(out))
+                raise ValueError(
+                    f"positions: particle {i} at {x[i].tolist()} is outside the wall box "
+                    f"(walls now at {lo.tolist()}, {hi.tolist()})"
+                )
+            _check_coincident(x, r)
         self._core.set_state("positions", x)
 
     def set_velocities(self, velocities=None, angular_velocities=None) -> None:
-        """Replace velocities (N, 3) [m/s] and/or angular velocities (N, 3) [rad/s]."""
+        """Replace velocities (N, 3) [m/s] and/or angular velocities (N, 3) [rad/s]. Refused
+        (the scene unchanged) when a sphere would move more than half its radius, or turn by
+        more than 0.5 rad, in one time step."""
+        vel = w = None
         if velocities is not None:
-            self._core.set_state("velocities", v.array("velocities", velocities, (self.n, 3)))
+            vel = _real("velocities", velocities, (self.n, 3))
         if angular_velocities is not None:
-            w = v.array("angular_velocities", angular_velocities, (self.n, 3))
+            w = _real("angular_velocities", angular_velocities, (self.n, 3))
+        _check_motion(vel, w, np.array(self.radii), self.timestep)
+        if vel is not None:
+            self._core.set_state("velocities", vel)
+        if w is not None:
             self._core.set_state("angular_velocities", w)
 
     @property
@@ -426,8 +890,48 @@ class Scene:
 
     @property
     def timestep(self) -> float:
-        """Time step [s]."""
+        """Time step [s]. Settable (e.g. smaller after a SimulationError and
+        :meth:`restore_last_good`): a finite value > 0, at most the two-body stability limit of
+        the stiffest, lightest particle, at most the limit of the current contact network
+        (with ``check_stability``), and within :data:`MAX_STEP_STRAIN` of the boundary rates
+        and the velocity checks of :meth:`set_velocities`; else ValueError, unchanged."""
         return float(self._core.dt)
+
+    @timestep.setter
+    def timestep(self, value) -> None:
+        dt = v.positive("timestep", value)
+        limit = _checked_timestep(self.radii, self.material, coordination=1)
+        if dt > limit:
+            raise ValueError(
+                f"timestep {dt:.4g} s is past the stability limit {limit:.4g} s "
+                "(two-body limit of the stiffest, lightest particle)"
+            )
+        if self._core.check_stability:
+            current = float(self._core.critical_timestep())
+            if dt > current:
+                raise ValueError(
+                    f"timestep {dt:.4g} s is past the stability limit {current:.4g} s of the "
+                    "current contact network (Gershgorin bound)"
+                )
+        rate = self._boundary_rate()
+        if rate * dt > MAX_STEP_STRAIN:
+            raise ValueError(
+                f"timestep {dt:.4g} s: the boundary strain rate {rate:.4g} 1/s would strain "
+                f"{rate * dt:.3g} per step, above the limit {MAX_STEP_STRAIN:g} (lower the rate "
+                "first)"
+            )
+        _check_motion(
+            np.array(self.velocities), np.array(self.angular_velocities), np.array(self.radii), dt
+        )
+        self._core.dt = dt
+
+    def _boundary_rate(self) -> float:
+        """Largest |strain rate| [1/s] the boundary now moves at (any axis or shear entry)."""
+        if self.periodic:
+            return float(np.max(np.abs(np.array(self._core.velocity_gradient))))
+        lo, hi = self.walls
+        vlo, vhi = (np.array(x) for x in self._core.wall_velocities)
+        return float(np.max(np.abs(vlo - vhi) / (hi - lo)))
 
     @property
     def periodic(self) -> bool:
@@ -459,12 +963,23 @@ class Scene:
         step on; an entry None leaves that axis's control (rate or stress servo) as it is.
 
         Periodic: sets the diagonal of the velocity gradient ``L = -diag(rates)``;
-        walls: both walls of an axis move symmetrically.
+        walls: both walls of an axis move symmetrically. A rate whose strain per time step
+        ``|rate| x timestep`` exceeds :data:`MAX_STEP_STRAIN` is refused (ValueError, nothing
+        changed); a run whose walls close in to less than the largest diameter, or whose cell
+        shrinks below twice the interaction distance, stops with SimulationError.
         """
         if len(rates) != 3:
             raise ValueError(f"rates must have 3 entries (x, y, z), got {len(rates)}")
         keep = [r is None for r in rates]
-        r = v.array("rates", [0.0 if k else x for k, x in zip(keep, rates)], (3,))
+        r = _real("rates", [0.0 if k else x for k, x in zip(keep, rates)], (3,))
+        dt = self.timestep
+        for k in range(3):
+            if abs(r[k]) * dt > MAX_STEP_STRAIN:
+                raise ValueError(
+                    f"rates[{k}] = {r[k]:.4g} 1/s is {abs(r[k]) * dt:.3g} strain per time step "
+                    f"({dt:.4g} s), above the limit {MAX_STEP_STRAIN:g} per step "
+                    "(wetdem.scene.MAX_STEP_STRAIN): lower the rate"
+                )
         for k in range(3):
             if not keep[k]:
                 self._core.set_strain_rate(k, float(r[k]))
@@ -496,9 +1011,9 @@ class Scene:
         servo_capped_steps`` counts the steps where that bound was lower than ``gain``
         (``scene._core.servo_viscous_cap = False`` turns it off). Without a dashpot H = 0.
         """
-        if axis not in (0, 1, 2):
-            raise ValueError(f"axis must be 0, 1 or 2, got {axis!r}")
+        axis = v.count("axis", axis, maximum=2)
         s = v.finite("stress", stress)
+        _check_stress_scale("stress", s, self.material)
         scale = abs(s) if s != 0 else 1.0
         self._core.set_stress_target(
             axis,
@@ -513,7 +1028,14 @@ class Scene:
         """Impose the full (3, 3) velocity gradient L [1/s] of a periodic cell (v = L x)."""
         if not self.periodic:
             raise ValueError("set_velocity_gradient: only a periodic cell has a velocity gradient")
-        g = v.array("gradient", gradient, (3, 3))
+        g = _real("gradient", gradient, (3, 3))
+        dt = self.timestep
+        if np.max(np.abs(g)) * dt > MAX_STEP_STRAIN:
+            raise ValueError(
+                f"gradient: the largest entry {np.max(np.abs(g)):.4g} 1/s is "
+                f"{np.max(np.abs(g)) * dt:.3g} strain per time step ({dt:.4g} s), above the "
+                f"limit {MAX_STEP_STRAIN:g} per step (wetdem.scene.MAX_STEP_STRAIN)"
+            )
         self._core.set_velocity_gradient(g)
         for k in range(3):
             self._core.set_strain_rate(k, -float(g[k, k]))
@@ -604,45 +1126,128 @@ class Scene:
             raise TypeError(f"water must be a wetdem.Water, got {type(water).__name__}")
         from . import capillary
 
+        if water.control == "suction":
+            self._check_table_domain(water, float(water.suction))
         table = None
         if water.law == "young_laplace_table":
             table = capillary.get_table(water.contact_angle, water.resolution)
-        self._table = table  # the core holds a raw pointer: keep the table alive
-        self._core.set_capillary(
-            water.law,
-            water.surface_tension,
-            water.contact_angle,
-            water.path == "drying",
-            table,
-            water.force or 0.0,
-            water.max_distance or 0.0,
-            water.decay_constant,
-        )
-        self._core.min_bridge_volume = water.min_bridge_volume
-        self.water = water
-        if water.control == "suction":
-            self._core.suction = float(water.suction)
-        elif water.control == "volume":
-            r = self.radii
-            total = water.water_content * float(np.sum(self.masses)) / water.liquid_density
-            inter = self._core.interactions()
-            n_contacts = int(np.count_nonzero(inter["gap"] < 0))
-            if n_contacts > 0:
-                self._core.wet_contacts(total / n_contacts)
-            else:  # no contact yet: free liquid on the particles, in proportion to surface
-                self._core.set_reservoir(total * r**2 / np.sum(r**2))
-        self._core.run(0)  # evaluate the bridges now
+        # a refused liquid leaves the scene as it was: the whole core state is put back
+        snap = _core.checkpoint_save(self._core)
+        before = {k: self.__dict__[k] for k in ("_table", "water") if k in self.__dict__}
+        try:
+            self._table = table  # the core holds a raw pointer: keep the table alive
+            self._core.set_capillary(
+                water.law,
+                water.surface_tension,
+                water.contact_angle,
+                water.path == "drying",
+                table,
+                water.force or 0.0,
+                water.max_distance or 0.0,
+                water.decay_constant,
+            )
+            self._core.min_bridge_volume = water.min_bridge_volume
+            self.water = water
+            if water.control == "suction":
+                self._core.suction = float(water.suction)
+            elif water.control == "volume":
+                r = self.radii
+                total = water.water_content * float(np.sum(self.masses)) / water.liquid_density
+                inter = self._core.interactions()
+                n_contacts = int(np.count_nonzero(inter["gap"] < 0))
+                if n_contacts > 0:
+                    self._core.wet_contacts(total / n_contacts)
+                else:  # no contact yet: free liquid on the particles, in proportion to surface
+                    self._core.set_reservoir(total * r**2 / np.sum(r**2))
+            cause = {"suction": "suction", "volume": "water_content"}.get(
+                water.control, "max_distance"
+            )
+            self._check_reach(cause)
+            self._core.run(0)  # evaluate the bridges now
+            if self._core.error:
+                raise SimulationError(self._core.error, self._core.error_step)
+        except BaseException:
+            _core.checkpoint_load(self._core, snap, before.get("_table"))
+            for k in ("_table", "water"):
+                self.__dict__.pop(k, None)
+            self.__dict__.update(before)
+            raise
         return self.hydraulic_state()
 
+    def _check_table_domain(self, water: Water, suction: float) -> None:
+        """young_laplace_table: outside its domain u = s (R1 + R2) / (2 gamma) in [u_min,
+        u_max], radius ratio <= r_max (capillary.TABLE_DOMAIN), each bridge falls back to the
+        exact solver in every step (~0.1-2 ms per bridge: 20 steps of 60 spheres took 10 s,
+        against < 1 ms in the table). Warns when some of the scene's pairs are outside; refuses
+        (ValueError) when all are: a DEM run at that cost would seem to hang, and whoever wants
+        the exact solver can ask for it (law "young_laplace")."""
+        if water.law != "young_laplace_table":
+            return
+        from . import capillary
+
+        dom = capillary.TABLE_DOMAIN
+        r = self.radii
+        rmin, rmax = float(np.min(r)), float(np.max(r))
+        gamma = water.surface_tension
+        u_lo, u_hi = suction * rmin / gamma, suction * rmax / gamma
+        s_lo, s_hi = dom["u_min"] * gamma / rmin, dom["u_max"] * gamma / rmax
+        if u_lo >= dom["u_min"] and u_hi <= dom["u_max"] and rmax / rmin <= dom["r_max"]:
+            return
+        msg = (
+            f"suction {suction:.4g} Pa is outside the young_laplace_table domain for this "
+            f"scene: u = s (R1 + R2) / (2 gamma) must be in [{dom['u_min']:g}, "
+            f"{dom['u_max']:g}] (radius ratio <= {dom['r_max']:g}), i.e. for radii "
+            f"{rmin:.4g}-{rmax:.4g} m and gamma = {gamma:.4g} N/m a suction in "
+            f"[{s_lo:.4g}, {s_hi:.4g}] Pa; outside it a bridge falls back to the exact "
+            "solver in every step (~0.1-2 ms per bridge, thousands of times slower)"
+        )
+        if u_hi < dom["u_min"] or u_lo > dom["u_max"]:
+            raise ValueError(
+                msg + ": every pair of this scene would; use a suction in that range, or law "
+                "'young_laplace' if the exact solver is what you want"
+            )
+        import warnings
+
+        warnings.warn(msg + ": some pairs of this scene will", UserWarning, stacklevel=3)
+
+    def _check_reach(self, cause: str) -> None:
+        """The liquid's reach (the widest bridge rupture distance, which widens the neighbour
+        range) against the cell (twice the interaction distance, CellTooSmallError) and the
+        pendular regime (at most twice the largest diameter, ValueError); ``cause`` names the
+        parameter behind it."""
+        rmax = float(np.max(self.radii))
+        if self.periodic:
+            msg = _cell_size_error(
+                self.cell_matrix, rmax, float(self._core.skin), float(self._core.range), cause
+            )
+            if msg is not None:
+                raise CellTooSmallError(msg)
+        reach = float(self._core.bridge_reach())
+        if reach > 4.0 * rmax:
+            raise ValueError(
+                f"{cause}: the liquid bridges would reach {reach:.4g} m, more than twice the "
+                f"largest diameter {2 * rmax:.4g} m: far past the pendular regime the bridge "
+                "laws describe"
+            )
+
     def set_suction(self, suction: float) -> None:
-        """Change the uniform suction [Pa] of a suction-controlled scene (between runs)."""
+        """Change the uniform suction [Pa] of a suction-controlled scene (between runs). The
+        same checks as :meth:`wet` (table domain, reach of the bridges); a refused suction
+        leaves the scene unchanged."""
         water = getattr(self, "water", None)
         if water is None or water.control != "suction":
             raise ValueError("set_suction: the scene has no suction-controlled liquid")
         s = v.finite("suction", suction)
         if s < 0:
             raise ValueError(f"suction must be >= 0, got {s}")
+        self._check_table_domain(water, s)
+        old = float(self._core.suction)
         self._core.suction = s
+        try:
+            self._check_reach("suction")
+        except ValueError:
+            self._core.suction = old
+            raise
         self.water = dataclasses.replace(water, suction=s)
 
     @property

@@ -123,6 +123,8 @@ py::dict energies(const Scene& s) {
 }  // namespace
 
 void export_scene(py::module_& m) {
+  // the largest boundary strain per step a run accepts (Scene::kMaxStepStrain)
+  m.attr("MAX_STEP_STRAIN") = Scene::kMaxStepStrain;
   py::class_<Scene>(m, "Scene")
       .def(py::init<>())
       .def("set_particles",
@@ -293,6 +295,7 @@ void export_scene(py::module_& m) {
       .def_readwrite("rotations", &Scene::rotations)
       .def_readwrite("track_energy", &Scene::track_energy)
       .def_readwrite("check_stability", &Scene::check_stability)
+      .def_readwrite("max_step_strain", &Scene::max_step_strain)
       .def_readwrite("timing", &Scene::timing)
       .def_property(
           "skin", [](const Scene& s) { return s.nparams.skin; },
@@ -318,6 +321,9 @@ void export_scene(py::module_& m) {
       .def_property_readonly("walls_lo", [](const Scene& s) { return s.walls.lo; })
       .def_property_readonly("walls_hi", [](const Scene& s) { return s.walls.hi; })
       .def_property_readonly("wall_forces", [](const Scene& s) { return s.walls.force; })
+      .def_property_readonly(
+          "wall_velocities",
+          [](const Scene& s) { return py::make_tuple(s.walls.vlo, s.walls.vhi); })
       .def_property_readonly("timers",
                              [](const Scene& s) {
                                return py::make_tuple(s.timers.neighbours, s.timers.forces,

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -44,12 +45,14 @@ NeighbourStats build_pairs(Particles& p, bool periodic, const PeriodicCell& cell
     const Mat3 hinv = cell.inverse();
     widths = cell.widths();
     for (int k = 0; k < 3; ++k) {
-      if (widths[k] < 2.0 * max_cut) {
-        throw std::runtime_error("periodic cell too small: width " + std::to_string(widths[k]) +
-                                 " m along cell vector " + std::to_string(k) +
-                                 " is below twice the largest interaction distance (" +
-                                 std::to_string(2.0 * max_cut) +
-                                 " m); use more particles or a larger cell");
+      if (!(widths[k] >= 2.0 * max_cut)) {  // (a non-finite cell too)
+        char buf[320];
+        std::snprintf(buf, sizeof buf,
+                      "periodic cell too small: width %g m along cell vector %d is below twice "
+                      "the largest interaction distance, 2 x %g m (largest diameter %g m + "
+                      "interaction range %g m + skin %g m); use more particles or a larger cell",
+                      widths[k], k, max_cut, 2.0 * rmax, np.range, np.skin);
+        throw std::runtime_error(buf);
       }
     }
 #pragma omp parallel for schedule(static) if (n > 4096)

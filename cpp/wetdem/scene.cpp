@@ -796,7 +796,8 @@ void Scene::particle_pass(bool finish, double kick, bool start) {
     error = (bad == 2 ? "non-finite position or velocity of particle "
                       : "particle moved more than half its radius in one step: particle ") +
             std::to_string(who) +
-            " (the integration is unstable: time step too large, or forces exploding)";
+            " (the integration is unstable: a time step too large for the contacts, or forces "
+            "exploding; restore_last_good, then set a smaller Scene.timestep or lower the load)";
   }
 }
 
@@ -883,7 +884,9 @@ void Scene::rebuild() {
         const double xk = p.pos[3 * i + k];
         if (xk < walls.lo[k] - p.radius[i] || xk > walls.hi[k] + p.radius[i]) {
           error = "particle " + std::to_string(i) + " left the wall box along axis " +
-                  std::to_string(k) + " (walls too soft for the load, or time step too large)";
+                  std::to_string(k) +
+                  " (walls too soft for the load, or a time step too large: set a smaller "
+                  "Scene.timestep)";
           break;
         }
       }
@@ -904,14 +907,106 @@ void Scene::rebuild() {
 // ---------------------------------------------------------------------------------------------
 // Run loop
 
+std::string Scene::step_strain_error() const {
+  // the strain per step of the rates the next drift uses: dt |L_ij| (periodic), dt |rate_k|
+  // with rate_k = (v_lo - v_hi) / w_k (walls)
+  double worst = 0.0;
+  int axis = 0;
+  for (int k = 0; k < 3; ++k) {
+    double r = 0.0;
+    if (periodic) {
+      for (int j = 0; j < 3; ++j) r = std::max(r, std::abs(cell.L(k, j)));
+    } else {
+      const double w = walls.hi[k] - walls.lo[k];
+      r = std::abs(walls.vlo[k] - walls.vhi[k]) / w;
+    }
+    if (!(r * dt <= worst)) worst = r * dt, axis = k;  // (a NaN rate is the worst)
+  }
+  if (worst <= max_step_strain) return {};
+  const AxisControl& a = control.axis[static_cast<size_t>(axis)];
+  char buf[400];
+  std::snprintf(buf, sizeof buf,
+                "boundary strain rate %g 1/s along axis %d is %g strain per step (time step "
+                "%g s), above the run's limit %g per step: %s",
+                worst / dt, axis, worst, dt, max_step_strain,
+                a.mode == AxisControl::kStress
+                    ? "the stress servo runs away (lower its gain or max_rate, or the target)"
+                    : "lower the strain rate (or the time step)");
+  return buf;
+}
+
+std::string Scene::domain_error(double rmax) const {
+  char buf[400];
+  if (periodic) {
+    const double det = cell.h.determinant();
+    if (!cell.h.allFinite() || !(det > 0)) {
+      std::snprintf(buf, sizeof buf,
+                    "the periodic cell %s (cell vectors non-finite or inverted: det h = %g "
+                    "m^3): the boundary was strained too far",
+                    cell.h.allFinite() ? "inverted" : "blew up", det);
+      return buf;
+    }
+    return {};
+  }
+  for (int k = 0; k < 3; ++k) {
+    const double w = walls.hi[k] - walls.lo[k];
+    if (!(w >= 2.0 * rmax)) {  // (NaN too)
+      std::snprintf(buf, sizeof buf,
+                    "the walls along axis %d %s: %g m apart (lower %g m, upper %g m), %s the "
+                    "largest sphere diameter %g m; the box collapsed (strain rate too high for "
+                    "the run, or a stress target the sample cannot carry)",
+                    k, w <= 0 ? "passed through each other" : "closed in on the spheres", w,
+                    walls.lo[k], walls.hi[k], w <= 0 ? "and below" : "below", 2.0 * rmax);
+      return buf;
+    }
+  }
+  return {};
+}
+
+std::string Scene::cell_size_error(double rmax) const {
+  if (!periodic) return {};
+  const Vec3 w = cell.widths();
+  const double cut = 2.0 * rmax + nparams.range + nparams.skin;
+  for (int k = 0; k < 3; ++k) {
+    if (w[k] >= 2.0 * cut) continue;
+    const bool reach = nparams.range > 2.0 * rmax || nparams.skin > 2.0 * rmax;
+    char buf[600];
+    std::snprintf(buf, sizeof buf,
+                  "periodic cell too small: width %g m along cell vector %d is below twice the "
+                  "largest interaction distance, 2 x %g m = %g m (largest diameter %g m + "
+                  "interaction range %g m + skin %g m); %s",
+                  w[k], k, cut, 2.0 * cut, 2.0 * rmax, nparams.range, nparams.skin,
+                  reach ? "the interaction range (bridge rupture distance or interaction_range) "
+                          "or the skin is too large for the cell"
+                        : "the cell shrank too far (compression too fast, or a stress target the "
+                          "sample cannot carry), or it holds too few particles");
+    return buf;
+  }
+  return {};
+}
+
 Index Scene::run(Index n) {
   error.clear();
   error_step = -1;
+  double rmax = 0;
+  for (Index i = 0; i < p.n; ++i) rmax = std::max(rmax, p.radius[i]);
+  // a failure found between steps (before the next drift): the run returns the steps done
+  auto stop = [&](std::string why, Index done) {
+    error = std::move(why);
+    error_step = step_count;
+    return done;
+  };
   if (!forces_valid_) {
     // Forces of the current state, without advancing the tangential springs or the
     // dissipation books: evaluating a state twice must not change it (invalidation is neutral).
     eval_dt_ = 0.0;
-    rebuild();
+    if (auto e = domain_error(rmax); !e.empty()) return stop(std::move(e), 0);
+    if (auto e = cell_size_error(rmax); !e.empty()) return stop(std::move(e), 0);
+    try {
+      rebuild();
+    } catch (const std::exception& e) {  // (the old pair table is intact)
+      return stop(e.what(), 0);
+    }
     compute_forces();
     particle_pass(true, 0.0, false);
     apply_control();
@@ -919,25 +1014,34 @@ Index Scene::run(Index n) {
   }
   eval_dt_ = dt;
   if (n <= 0) return 0;
+  if (auto e = step_strain_error(); !e.empty()) return stop(std::move(e), 0);
   auto t0 = Clock::now();
   particle_pass(false, 0.0, true);  // first half kick and drift of the first step
   if (timing) timers.integration += seconds_since(t0);
   for (Index s = 0; s < n; ++s) {
     t0 = Clock::now();
+    if (error.empty()) error = domain_error(rmax);  // after the drift of this step
     if (!error.empty()) {
       error_step = step_count;
       return s;
     }
     if (force_rebuild_ || needs_rebuild()) {
-      rebuild();
-      if (check_stability) {
+      error = cell_size_error(rmax);
+      if (error.empty()) {
+        try {
+          rebuild();
+        } catch (const std::exception& e) {
+          error = e.what();
+        }
+      }
+      if (error.empty() && check_stability) {
         const double dtc = critical_timestep();
         if (dt > dtc) {
-          char buf[200];
+          char buf[240];
           std::snprintf(buf, sizeof buf,
                         "time step %.4g s exceeds the stability limit %.4g s of the current "
-                        "contact network (contacts stiffened under load); use a smaller time "
-                        "step",
+                        "contact network (contacts stiffened under load); set a smaller "
+                        "Scene.timestep (after restore_last_good) or lower the load",
                         dt, dtc);
           error = buf;
         }
@@ -960,9 +1064,14 @@ Index Scene::run(Index n) {
     apply_control();
     ++step_count;
     time += dt;
+    // the rates of the next drift (a servo's, set just now) checked before it: the step is
+    // finished and the run stops before drifting on
+    const bool more = s + 1 < n;
+    std::string fast = more ? step_strain_error() : std::string();
     // second half kick of this step, fused with the first half kick and drift of the next
-    particle_pass(true, 0.5, s + 1 < n);
+    particle_pass(true, 0.5, more && fast.empty());
     if (timing) timers.integration += seconds_since(t0);
+    if (!fast.empty()) return stop(std::move(fast), s + 1);
   }
   return n;
 }

@@ -74,6 +74,20 @@ class Scene {
   std::string error;
   Index error_step = -1;
 
+  // Largest boundary strain per step (|rate| dt, any axis or shear entry of the velocity
+  // gradient) accepted for an imposed rate (the Python edge refuses more). Above it the affine
+  // motion between touching neighbours (2 eps R per step) outruns the contacts: overlaps of
+  // 0.1-1 % of R, typical of quasi-static packings, would build up in a step or two, the
+  // Verlet skin (0.25 R) would last a few dozen steps and a box or cell would halve in under
+  // 700 steps. The packings' servos stay at 5e-4.
+  static constexpr double kMaxStepStrain = 1e-3;
+  // The run stops (error) when the boundary's strain per step passes this: a servo running
+  // away (gain or max_rate far too large), a cell or box that would halve within 7 steps. Not
+  // kMaxStepStrain: a servo past its stability limit oscillates around its target at up to
+  // 0.017 per step (measured, tests/test_dashpot_stability.py: a failure to settle, not a
+  // blow-up); a collapsing box or cell is caught by its size (domain_error, cell_size_error).
+  double max_step_strain = 100.0 * kMaxStepStrain;
+
   // d(measured stress_k)/d(strain rate_j) [Pa s] of the dashpots at the last force evaluation
   // (zero without a dashpot or stress control), compression positive; walls: diagonal
   Mat3 viscous_modulus() const { return viscous_modulus_; }
@@ -147,6 +161,14 @@ class Scene {
   // kick and drift of the next step (updates max_disp2_, the cell or walls, error)
   void particle_pass(bool finish, double kick, bool start);
   void apply_control();
+  // O(1) checks of the boundary in run(): empty when fine, else what went wrong.
+  // The strain per step of the rates the next drift will use (above kMaxStepStrain).
+  std::string step_strain_error() const;
+  // Walls passed through each other or closer than the largest sphere diameter; cell vectors
+  // non-finite or inverted (det <= 0).
+  std::string domain_error(double rmax) const;
+  // Periodic cell narrower than twice the largest interaction distance (before a rebuild).
+  std::string cell_size_error(double rmax) const;
 };
 
 }  // namespace wetdem
