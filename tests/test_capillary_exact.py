@@ -9,6 +9,7 @@ import warnings
 
 import numpy as np
 import pytest
+from bridge_identity import mu_unsat_components
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq, minimize_scalar
 
@@ -298,27 +299,19 @@ def test_scaling(lam):
 
 # ---------------------------------------------------------------- section 7.2 identity -------
 def stress_identity(out, r1, r2, gap, s, gamma, theta):
-    """Per-bridge mu-UNSAT terms (physics-reference 7.1): returns (11-component, 33-component)."""
-
-    def a_mat(al, R):
-        omc = 1 - math.cos(al)
-        return (
-            math.pi * R**3 / 3 * omc**2 * (2 + math.cos(al)),
-            math.pi * R**3 / 3 * 2 * (1 - math.cos(al) ** 3),
-        )
-
-    def b_mat(al, R):
-        return (
-            -math.pi * R**2 * math.sin(al) ** 2 * math.cos(al + theta),
-            math.pi * R**2 * math.sin(2 * al) * math.sin(al + theta),
-        )
-
-    d1, d2 = float(out["filling_angle1"]), float(out["filling_angle2"])
-    V, n11, n33 = float(out["volume"]), float(out["lg_nn11"]), float(out["lg_nn33"])
-    A1, A2, B1, B2 = a_mat(d1, r1), a_mat(d2, r2), b_mat(d1, r1), b_mat(d2, r2)
-    c11 = s * (V + A1[0] + A2[0]) + gamma * (B1[0] + B2[0] + n11 + n33)
-    c33 = s * (V + A1[1] + A2[1]) + gamma * (B1[1] + B2[1] + 2 * n11)
-    return c11, c33
+    """Per-bridge mu-UNSAT terms (physics-reference 7.1) of a law's output: (11, 33)."""
+    return mu_unsat_components(
+        float(out["filling_angle1"]),
+        float(out["filling_angle2"]),
+        float(out["volume"]),
+        float(out["lg_nn11"]),
+        float(out["lg_nn33"]),
+        r1,
+        r2,
+        s,
+        gamma,
+        theta,
+    )
 
 
 @pytest.mark.parametrize(
@@ -330,11 +323,14 @@ def stress_identity(out, r1, r2, gap, s, gamma, theta):
         (0.3, 1.0, 10, 50.0, 0.99),
         (1.0, 0.05, 50, 500.0, 0.5),
         (1.0, 1.0, 0, 0.01, 0.5),
+        (1.0, 4.0, 40, 2000.0, 0.9),
+        (2.0, 1.0, 15, 0.5, 0.999),
     ],
 )
+@pytest.mark.filterwarnings("ignore:capillary law")  # ratio 20 and theta 50 are at the edge
 def test_per_bridge_stress_identity(r1, r2, theta_deg, ustar, gapfrac):
     # Reference: physics-reference 7.2: lateral (11) component vanishes and the axial one equals
-    # F (R1 + R2 + D); 1e-8 relative to F (R1 + R2 + D).
+    # F (R1 + R2 + D); section 8.6's 1e-9 relative to F (R1 + R2 + D), up to 0.999 D_rup.
     gamma, th = 1.0, theta_deg * DEG
     s = ustar * gamma * 2 / (r1 + r2)
     rup = float(
@@ -348,19 +344,13 @@ def test_per_bridge_stress_identity(r1, r2, theta_deg, ustar, gapfrac):
     )
     c11, c33 = stress_identity(out, r1, r2, gap, s, gamma, th)
     fl = float(out["force"]) * (r1 + r2 + gap)
-    assert abs(c11) < 1e-8 * fl
-    assert c33 == pytest.approx(fl, rel=1e-8)
+    assert bool(out["exists"])
+    assert abs(c11) <= 1e-9 * fl
+    assert c33 == pytest.approx(fl, rel=1e-9)
     # area identity A_lg = 2 nn11 + nn33 (physics-reference 1.4)
     assert float(out["liquid_gas_area"]) == pytest.approx(
         2 * float(out["lg_nn11"]) + float(out["lg_nn33"]), rel=1e-11
     )
-
-
-def test_identity_table_7_2_row():
-    # Reference: physics-reference Table 7.2 row (R1 = R2 = 1, theta = 0, u* = 10, delta1 =
-    # 20 deg): 33-component = F (R1 + R2 + D) = 8.93990137.
-    p = CC.yl_profile(10.0, 1.0, 1.0, 0.0, 20 * DEG)
-    assert 2 * math.pi * p["force"] * (2 + p["gap"]) == pytest.approx(8.93990137, rel=1e-8)
 
 
 def test_identity_fails_without_contact_angle():

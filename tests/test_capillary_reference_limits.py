@@ -1,5 +1,6 @@
 """Exact Young-Laplace law against the limits, symmetries, identities and monotonicity
-properties of physics-reference.md (sections 1.6, 1.7, 4.1, 4.3, 4.5, 7.2, 8.3, 8.6)."""
+properties of physics-reference.md (sections 1.6, 1.7, 4.1, 4.3, 4.5, 8.3); the 7.2 identity at
+section 8.6's 1e-9 is in test_capillary_exact.py."""
 
 import math
 
@@ -83,62 +84,6 @@ def test_unequal_spheres_symmetry_second_case():
         assert float(out[small]) == pytest.approx(25 * DEG, rel=1e-9)
         assert float(out["force"]) == pytest.approx(2 * math.pi * 0.216395442549, rel=1e-9)
         assert float(out["volume"]) == pytest.approx(0.016610478474, rel=1e-9)
-
-
-# ---------------------------------------------------------------- section 7.2 ----------------
-def identity_components(out, r1, r2, s, theta):
-    """Per-bridge mu-UNSAT terms (physics-reference 7.1, gamma = 1) from a law's output:
-    returns (11-component, 33-component)."""
-
-    def a_mat(al, R):
-        omc = 1 - math.cos(al)
-        return (
-            math.pi * R**3 / 3 * omc**2 * (2 + math.cos(al)),
-            2 * math.pi * R**3 / 3 * (1 - math.cos(al) ** 3),
-        )
-
-    def b_mat(al, R):
-        return (
-            -math.pi * R**2 * math.sin(al) ** 2 * math.cos(al + theta),
-            math.pi * R**2 * math.sin(2 * al) * math.sin(al + theta),
-        )
-
-    d1, d2 = float(out["filling_angle1"]), float(out["filling_angle2"])
-    V, n11, n33 = float(out["volume"]), float(out["lg_nn11"]), float(out["lg_nn33"])
-    A1, A2, B1, B2 = a_mat(d1, r1), a_mat(d2, r2), b_mat(d1, r1), b_mat(d2, r2)
-    c11 = s * (V + A1[0] + A2[0]) + (B1[0] + B2[0] + n11 + n33)
-    c33 = s * (V + A1[1] + A2[1]) + (B1[1] + B2[1] + 2 * n11)
-    return c11, c33
-
-
-@pytest.mark.parametrize(
-    "r1,r2,theta_deg,ustar,gapfrac",
-    [
-        (1.0, 1.0, 0, 10.0, 0.3),
-        (1.0, 1.0, 20, 3.0, 0.0),
-        (0.5, 1.0, 30, 2.0, 0.7),
-        (0.3, 1.0, 10, 50.0, 0.99),
-        (1.0, 0.05, 50, 500.0, 0.5),
-        (1.0, 1.0, 0, 0.01, 0.5),
-        (1.0, 4.0, 40, 2000.0, 0.9),
-        (2.0, 1.0, 15, 0.5, 0.999),
-    ],
-)
-@pytest.mark.filterwarnings("ignore:capillary law")  # ratio 20 and theta 50 are at the edge
-def test_per_bridge_stress_identity_1e9(r1, r2, theta_deg, ustar, gapfrac):
-    # Reference: physics-reference 7.2 (lateral 11-component vanishes, axial 33-component =
-    # F (R1 + R2 + D)) at section 8.6's tolerance, 1e-9 relative to F (R1 + R2 + D), on the
-    # public law's outputs (filling angles, volume, lg_nn11, lg_nn33), up to 0.999 D_rup.
-    th = theta_deg * DEG
-    s = ustar * 2 / (r1 + r2)  # gamma = 1, u* = s L / gamma with L = (R1 + R2) / 2
-    rup = float(evaluate(r1, r2, 0.0, s, theta_deg)["rupture_distance"])
-    gap = gapfrac * rup
-    out = evaluate(r1, r2, gap, s, theta_deg)
-    assert bool(out["exists"])
-    c11, c33 = identity_components(out, r1, r2, s, th)
-    fl = float(out["force"]) * (r1 + r2 + gap)
-    assert abs(c11) <= 1e-9 * fl
-    assert c33 == pytest.approx(fl, rel=1e-9)
 
 
 # ---------------------------------------------------------------- sections 4.5, 1.7, 1.6 -----

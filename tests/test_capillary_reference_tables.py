@@ -15,6 +15,7 @@ import math
 
 import numpy as np
 import pytest
+from bridge_identity import mu_unsat_components
 from scipy.optimize import brentq
 
 import wetdem.capillary as cap
@@ -364,26 +365,9 @@ def test_zero_suction_max_gap_duriez(r, maxd):
 def identity_components(p, r1, r2, u, theta):
     """Per-bridge mu-UNSAT terms of physics-reference 7.1 (gamma = 1, s = u, lengths in R2) for
     a yl_profile dict: returns (11-component, 33-component)."""
-
-    def a_mat(al, R):
-        omc = 1 - math.cos(al)
-        return (
-            math.pi * R**3 / 3 * omc**2 * (2 + math.cos(al)),
-            2 * math.pi * R**3 / 3 * (1 - math.cos(al) ** 3),
-        )
-
-    def b_mat(al, R):
-        return (
-            -math.pi * R**2 * math.sin(al) ** 2 * math.cos(al + theta),
-            math.pi * R**2 * math.sin(2 * al) * math.sin(al + theta),
-        )
-
-    A1, A2 = a_mat(p["delta1"], r1), a_mat(p["delta2"], r2)
-    B1, B2 = b_mat(p["delta1"], r1), b_mat(p["delta2"], r2)
-    n11, n33, V = p["nn11"], p["nn33"], p["volume"]
-    c11 = u * (V + A1[0] + A2[0]) + (B1[0] + B2[0] + n11 + n33)
-    c33 = u * (V + A1[1] + A2[1]) + (B1[1] + B2[1] + 2 * n11)
-    return c11, c33
+    return mu_unsat_components(
+        p["delta1"], p["delta2"], p["volume"], p["nn11"], p["nn33"], r1, r2, u, 1.0, theta
+    )
 
 
 TABLE_7_2 = [  # R1, R2, theta_deg, u*, delta1_deg, 33-component (= F (R1 + R2 + D))
