@@ -326,3 +326,24 @@ def test_dense_wet_sample_servo_converges():
     assert r.summary["converged"]
     t = paths.triaxial(scene, 10e3, axial_strain=0.01, progress=False)
     assert t.summary["lateral_error_max"] < 0.01
+
+
+def test_triaxial_progress_total_is_the_step_count(dense, monkeypatch):
+    # reference: the cell's axial edge after n steps, h (1 - x)^n with x = rate dt (the drift
+    # h <- h + dt L h), so engineering strain e needs n = ln(1 - e) / ln(1 - x) steps, 8 % more
+    # than e / x at e = 0.15; the progress bar's total (budget) must be that count, to within
+    # the last record's steps
+    scene = wd.Scene.load(dense)
+    x = 5e-4  # strain per step (under MAX_STEP_STRAIN)
+    totals = []
+    budget = paths._Triaxial.budget
+    monkeypatch.setattr(
+        paths._Triaxial, "budget", lambda self: totals.append(budget(self)) or totals[-1]
+    )
+    r = paths.triaxial(
+        scene, 10e3, axial_strain=0.15, strain_rate=x / scene.timestep, progress=True
+    )
+    n, steps = totals[0], r.summary["steps"]
+    assert n == math.ceil(math.log(0.85) / math.log1p(-x))
+    assert n <= steps <= n + r.params["steps_per_record"]
+    assert steps > 1.05 * 0.15 / x  # the old total, e / x, fell 8 % short

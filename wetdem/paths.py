@@ -568,8 +568,12 @@ class _Triaxial(_Path):
         return f"eps={rec['axial_strain']:.4f} q={rec['deviator']:.4g} Pa"
 
     def budget(self):
+        # each step scales the axial cell edge by (1 - x), x = rate dt, and the recorded strain
+        # is engineering: 1 - (1 - x)^n (at 15 %, 8 % more steps than 0.15 / x; the bar ran
+        # past its total by that much)
         p = self.params
-        return int(math.ceil(p["axial_strain"] / (p["rate"] * self.scene.timestep)))
+        x = p["rate"] * self.scene.timestep
+        return int(math.ceil(math.log1p(-p["axial_strain"]) / math.log1p(-x)))
 
     def setup(self):
         p, s = self.params, self.scene
