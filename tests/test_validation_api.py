@@ -593,3 +593,11 @@ def test_analysis_valid_inputs_still_work():
         0.6 * 6 * 1e-3 / (math.pi * 1e-6)
     )
     assert A.mechanical_coordination([0, 1], [1, 2], 3, min_contacts=1)["z"] > 0
+
+
+@pytest.mark.parametrize("size", [1e200, [1e200, 1.0, 1e200], np.eye(3) * 1e120])
+def test_periodic_cell_volume_overflow_refused(size):
+    # a cell whose volume is not a finite double (det h = inf) is refused, naming size
+    # (numpy's det overflowed with only a RuntimeWarning, and the cell was accepted)
+    with pytest.raises(ValueError, match="size: the cell volume overflows"):
+        wd.PeriodicCell(size)

@@ -29,11 +29,17 @@ class PeriodicCell:
             h = np.diag(a)
         elif a.shape == (3, 3):
             h = v.array("size", a, (3, 3))
-            if abs(np.linalg.det(h)) <= 1e-300:
+            with np.errstate(over="ignore", invalid="ignore"):
+                degenerate = abs(float(np.linalg.det(h))) <= 1e-300
+            if degenerate:
                 raise ValueError("size: the cell vectors are degenerate (zero cell volume)")
         else:
             raise ValueError(f"size must be a scalar, (3,) or (3, 3), got shape {a.shape}")
-        if np.linalg.det(h) <= 0:
+        with np.errstate(over="ignore", invalid="ignore"):
+            det = float(np.linalg.det(h))
+        if not np.isfinite(det):
+            raise ValueError(f"size: the cell volume overflows a double (det h = {det})")
+        if det <= 0:
             raise ValueError("size: the cell vectors must form a right-handed set (det > 0)")
         self.matrix = np.array(h)
 
