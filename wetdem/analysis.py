@@ -1014,6 +1014,17 @@ def effective_stress_cohesion(q_cap, p_cap, mu_dry):
     return math.tan(phi) * (q / mu - p)
 
 
+def _bond_force_and_diameter(force, diameter):
+    """The Rumpf forms' bond force F >= 0 [N] and grain diameter d > 0 [m], validated."""
+    f = _array("force", force, None)
+    if np.any(f < 0):
+        raise ValueError("force must be >= 0 (the bond's tensile force magnitude [N])")
+    d = _array("diameter", diameter, None)
+    if np.any(d <= 0):
+        raise ValueError("diameter must be > 0")
+    return f, d
+
+
 def rumpf_tensile_strength(solid_fraction, coordination, force, diameter):
     r"""Rumpf (1962) tensile strength of a monodisperse bonded packing (physics-ref §6.2):
 
@@ -1030,12 +1041,7 @@ def rumpf_tensile_strength(solid_fraction, coordination, force, diameter):
     z = _array("coordination", coordination, None)
     if np.any(z < 0):
         raise ValueError("coordination must be >= 0")
-    f = _array("force", force, None)
-    if np.any(f < 0):
-        raise ValueError("force must be >= 0 (the bond's tensile force magnitude [N])")
-    d = _array("diameter", diameter, None)
-    if np.any(d <= 0):
-        raise ValueError("diameter must be > 0")
+    f, d = _bond_force_and_diameter(force, diameter)
     return phi * z * f / (np.pi * d**2)
 
 
@@ -1046,12 +1052,7 @@ def rumpf_tensile_strength_porosity(porosity, force, diameter):
     e = _array("porosity", porosity, None)
     if np.any((e <= 0) | (e >= 1)):
         raise ValueError("porosity must be in (0, 1)")
-    f = _array("force", force, None)
-    if np.any(f < 0):
-        raise ValueError("force must be >= 0 (the bond's tensile force magnitude [N])")
-    d = _array("diameter", diameter, None)
-    if np.any(d <= 0):
-        raise ValueError("diameter must be > 0")
+    f, d = _bond_force_and_diameter(force, diameter)
     return (1 - e) / e * f / d**2
 
 
