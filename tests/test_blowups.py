@@ -281,6 +281,49 @@ def test_coincident_centres_are_refused(domain, x, pair_ij):
     assert ok.positions[0, 0] == 2e-3  # unchanged
 
 
+@pytest.mark.parametrize("periodic", [True, False])
+@pytest.mark.parametrize("seed", range(6))
+def test_core_coincident_scan_matches_kd_tree(periodic, seed):
+    # reference: the KD-tree search (scene._coincident, which set_positions uses) on the same
+    # spheres; the constructor reads the pair with coincident centres off the neighbour list.
+    # Random gas of 400 polydisperse spheres, with 0-3 centres copied onto others (1e-5 R off),
+    # some across the periodic boundary of a sheared cell
+    from wetdem.scene import COINCIDENT_FRACTION, _coincident
+
+    rng = np.random.default_rng(seed)
+    n = 400
+    r = rng.uniform(0.2e-3, 0.6e-3, n)
+    hm = np.array([[1.5e-2, 3e-3, 0], [0, 1.5e-2, 0], [0, 0, 1.5e-2]])
+    frac = rng.uniform(0, 1, (n, 3))
+    for _ in range(seed % 4):  # planted coincident pairs
+        i, j = rng.choice(n, 2, replace=False)
+        frac[j] = frac[i] + rng.normal(0, 1e-5 * r.min() / 1.5e-2, 3)
+        if periodic and seed % 2:
+            frac[i, 0], frac[j, 0] = 1e-9, 1 - 1e-9  # across the boundary
+    if periodic:
+        frac -= np.floor(frac)
+        x, domain, h = frac @ hm.T, wd.PeriodicCell(hm), hm
+    else:
+        x, domain, h = 1e-3 + frac * 1.3e-2, wd.WallBox([0] * 3, [1.5e-2] * 3), None
+    kd = _coincident(x, r, h)
+    core = wd._core.Scene()
+    core.set_particles(x, r, 2650.0)
+    if periodic:
+        core.set_periodic(hm)
+    else:
+        core.set_walls([0.0] * 3, [1.5e-2] * 3)
+    core.skin = 0.25 * float(np.median(r))
+    core.rebuild()
+    i, j, d = core.first_coincident(COINCIDENT_FRACTION)
+    assert (kd is None) == (i < 0)
+    assert (seed % 4 == 0) == (kd is None)  # the planted pairs are found
+    if kd is not None:
+        assert (i, j) == kd[:2]
+        assert d == pytest.approx(kd[2], rel=1e-6, abs=1e-15)
+        with pytest.raises(ValueError, match=rf"^positions: particles {i} and {j} have coinc"):
+            wd.Scene(x, r, MAT, domain)
+
+
 def test_deep_but_distinct_overlap_is_not_coincident():
     # 15 (reference): centres 0.5 R apart are a (bad) overlap, not coincident
     s = wd.Scene([[5e-3] * 3, [5.5e-3, 5e-3, 5e-3]], R, MAT, cell(), check_stability=False)

@@ -205,12 +205,15 @@ def _coincident(positions: np.ndarray, radii: np.ndarray, h=None):
 def _check_coincident(positions, radii, h=None) -> None:
     hit = _coincident(positions, radii, h)
     if hit is not None:
-        i, j, d = hit
-        raise ValueError(
-            f"positions: particles {i} and {j} have coincident centres (distance {d:.3g} m, "
-            f"below {COINCIDENT_FRACTION:g} x the smaller radius): their contact has no "
-            "normal and their overlap is their whole size"
-        )
+        _refuse_coincident(*hit)
+
+
+def _refuse_coincident(i: int, j: int, d: float) -> None:
+    raise ValueError(
+        f"positions: particles {i} and {j} have coincident centres (distance {d:.3g} m, "
+        f"below {COINCIDENT_FRACTION:g} x the smaller radius): their contact has no "
+        "normal and their overlap is their whole size"
+    )
 
 
 def _check_motion(velocities, angular_velocities, radii, dt) -> None:
@@ -354,7 +357,6 @@ class Scene:
             msg = _cell_size_error(domain.matrix, float(radii.max()), skin, interaction_range)
             if msg is not None:
                 raise CellTooSmallError(msg)
-            _check_coincident(positions, radii, domain.matrix)
             core.set_periodic(domain.matrix)
         elif isinstance(domain, WallBox):
             out = np.any((positions < domain.lower) | (positions > domain.upper), axis=1)
@@ -364,7 +366,6 @@ class Scene:
                     f"positions: particle {i} at {positions[i].tolist()} is outside the wall box"
                 )
             self._check_fits_box(radii, domain.lower, domain.upper)
-            _check_coincident(positions, radii)
             core.set_walls(domain.lower, domain.upper)
         else:
             raise TypeError("domain must be a wetdem.PeriodicCell or a wetdem.WallBox")
@@ -400,6 +401,12 @@ class Scene:
             )
         _check_motion(vel, w, radii, timestep)
         core.rebuild()
+        # Coincident centres, from the neighbour list just built (it holds every pair within
+        # contact): no memory beyond it. A KD-tree here (_coincident, which set_positions keeps)
+        # raised the peak memory of building a 10 000-sphere scene by 120 B per sphere.
+        i, j, d = core.first_coincident(COINCIDENT_FRACTION)
+        if i >= 0:
+            _refuse_coincident(i, j, d)
         current = core.critical_timestep()
         if check_stability and timestep > current:
             raise ValueError(

@@ -346,6 +346,7 @@ void export_scene(py::module_& m) {
       .def("wall_stress", &Scene::wall_stress)
       .def("volume", &Scene::volume)
       .def("critical_timestep", &Scene::critical_timestep)
+      .def("first_coincident", &Scene::first_coincident, py::arg("fraction"))
       .def("unbalanced_force_ratio", &Scene::unbalanced_force_ratio)
       .def("resultant_forces",
            [](const Scene& s) {

@@ -1,5 +1,6 @@
 #include "scene.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -1269,6 +1270,19 @@ double Scene::critical_timestep() const {
   const Gershgorin g = model == ContactModel::kLinear ? gershgorin(linear) : gershgorin(hertz);
   const double dtc = g.w2 > 0 ? 2.0 / std::sqrt(g.w2) : std::numeric_limits<double>::infinity();
   return std::min(dtc, g.dt_damped);
+}
+
+std::tuple<Index, Index, double> Scene::first_coincident(double fraction) const {
+  Index bi = -1, bj = -1;
+  double bd = 0.0;
+  for (Index k = 0; k < pairs.size(); ++k) {
+    const Index a = pairs.a[k], b = pairs.b[k];
+    const double dist = branch(k).norm();
+    if (!(dist < fraction * std::min(p.radius[a], p.radius[b]))) continue;
+    const Index i = std::min(a, b), j = std::max(a, b);
+    if (bi < 0 || i < bi || (i == bi && j < bj)) bi = i, bj = j, bd = dist;
+  }
+  return {bi, bj, bd};
 }
 
 std::vector<double> Scene::resultant_forces() const {

@@ -5,6 +5,7 @@
 #include <array>
 #include <limits>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "cell.hpp"
@@ -112,6 +113,10 @@ class Scene {
   std::vector<double> resultant_forces() const;  // (N,3) undamped resultant on each particle
   double unbalanced_force_ratio() const;
   void rebuild();  // force a neighbour rebuild (after editing the state)
+  // Coincident centres (closer than `fraction` x the smaller radius) among the pairs of the last
+  // build, which hold every such pair (each is within contact): the one first in (smaller
+  // index, larger index) order, as (i, j, distance); i = -1 when there is none.
+  std::tuple<Index, Index, double> first_coincident(double fraction) const;
   void invalidate() { forces_valid_ = false; }
   // Widen the neighbour range to the widest possible bridge (after a suction or liquid change);
   // a wider range forces a rebuild at the next step.
