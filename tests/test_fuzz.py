@@ -110,10 +110,12 @@ def test_water_validation_never_crashes(law, suction, water, path, theta):
 
 def test_extreme_radius_found_by_fuzzing_is_refused():
     # regression (found by the fuzz): Soulie with r2 = 1e300 m underflowed V/R^3 to 0 -> NaN
-    with pytest.raises(ValueError, match="non-finite result"):
-        wd.capillary.evaluate("soulie", 1.0, 1e300, 0.0, volume=1.0)
-    # and far outside its fit (V/R2^3 ~ 1e-19) Soulie's constant c < 0 must not make it push
-    with warnings.catch_warnings():  # (its validity warning is emitted once per process)
+    # (far outside Soulie's fit: its validity warning, emitted once per process, is not the
+    # point here, and whether this test or an earlier one sees it depends on the order)
+    with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)
+        with pytest.raises(ValueError, match="non-finite result"):
+            wd.capillary.evaluate("soulie", 1.0, 1e300, 0.0, volume=1.0)
+        # and far outside its fit (V/R2^3 ~ 1e-19) Soulie's constant c < 0 must not make it push
         out = wd.capillary.evaluate("soulie", 1.0, 372169.0, 0.125, volume=0.0078125)
     assert out["force"] >= 0
