@@ -7,13 +7,16 @@ from conftest import random_gas
 import wetdem as wd
 
 
-def sheared_run(threads, law="linear"):
+def sheared_run(threads, law="linear", n=2500, steps=3000, water=None, z_order=False):
     mat = (
         wd.Material.linear(young=50e6, friction_angle=0.5, restitution=0.6)
         if law == "linear"
         else wd.Material.hertz_mindlin(young=70e9, friction_angle=0.5, restitution=0.6)
     )
-    pos, r, edge = random_gas(2500, 0.5e-3, 1.5e-3, solid_fraction=0.35, seed=5)
+    pos, r, edge = random_gas(n, 0.5e-3, 1.5e-3, solid_fraction=0.35, seed=5)
+    if z_order:  # compact owner groups: few cross pairs (in random order, most pairs cross)
+        o = wd.packing.spatial_order(pos, wd.PeriodicCell(edge))
+        pos, r = pos[o], r[o]
     rng = np.random.default_rng(5)
     with wd.num_threads(threads):
         s = wd.Scene(
@@ -21,27 +24,63 @@ def sheared_run(threads, law="linear"):
             r,
             mat,
             wd.PeriodicCell(edge),
-            velocities=rng.normal(0, 0.05, (2500, 3)),
+            velocities=rng.normal(0, 0.05, (n, 3)),
             local_damping=0.1,
         )
+        if water is not None:
+            s.wet(water)
         for k in range(3):
             s.set_stress_target(k, 5e3, gain=1.0, max_rate=20.0)
-        s.run(3000)
-    return np.array(s.positions), np.array(s.velocities), s.stress()
+        s.run(steps)
+        it = s.interactions()
+    held = (int(it["in_contact"].sum()), int(it["bridge"].sum()))
+    return held, (
+        np.array(s.positions),
+        np.array(s.velocities),
+        np.array(s.angular_velocities),
+        s.stress(),
+    )
 
 
 @pytest.mark.parametrize("law", ["linear", "hertz_mindlin"])
 def test_same_run_twice_is_bit_identical(law):
     # reference: the previous run of the same input
-    a, b = sheared_run(2, law), sheared_run(2, law)
+    (_, a), (_, b) = sheared_run(2, law), sheared_run(2, law)
     for x, y in zip(a, b):
         np.testing.assert_array_equal(x, y)
 
 
-def test_one_and_two_threads_bit_identical():
-    # reference: the single-thread run; pair forces are summed per particle in pair order and
-    # reductions use fixed blocks, so the thread count cannot change a bit
-    a, b = sheared_run(1), sheared_run(2)
+# owner groups of 512 spheres (cpp/wetdem/interactions.hpp, kGroup): 2500 spheres are 5, 5000
+# are 10, enough for the pair loop to run on two threads (from 4 groups), with cross pairs
+# between the groups of either thread
+@pytest.mark.parametrize(
+    "case",
+    [
+        dict(),
+        dict(n=5000, steps=600),
+        dict(n=5000, steps=600, z_order=True),
+        dict(n=5000, steps=600, law="hertz_mindlin", z_order=True),
+        # drying path: bridges apart carry force too (the wet list of the accumulation)
+        dict(
+            n=5000,
+            steps=300,
+            z_order=True,
+            water=wd.Water("toroidal", suction=20 * 0.0728 / 1e-3, path="drying"),
+        ),
+        # volume control: bridges form at contact from free liquid (serial events)
+        dict(n=5000, steps=400, z_order=True, water=wd.Water("willett", water_content=0.02)),
+    ],
+    ids=["2500", "5000-random", "5000-z", "5000-z-hertz", "5000-z-drying", "5000-z-volume"],
+)
+def test_one_and_two_threads_bit_identical(case):
+    # reference: the single-thread run; each particle sums its weight, its pairs within its
+    # owner group and then its cross records, each in pair order, and reductions use fixed
+    # blocks, so the thread count cannot change a bit
+    (held, a), (held2, b) = sheared_run(1, **case), sheared_run(2, **case)
+    # the run exercised the sums: contacts (and bridges, wet) were carrying force at its end
+    assert held[0] > 0 and held == held2
+    if "water" in case:
+        assert held[1] > 0
     for x, y in zip(a, b):
         np.testing.assert_array_equal(x, y)
 
