@@ -94,7 +94,7 @@ def _refused(path, field):
 FIELDS = (
     "p_pos p_vel p_omega p_force p_torque p_radius p_mass p_inertia p_inv_mass p_inv_inertia "
     "scalars gravity cell_h cell_L walls wall_force control t_a t_b t_shift t_shear t_flags "
-    "t_fn t_force t_cap_force t_volume t_filling t_a_start t_b_start t_b_list "
+    "t_fn t_force t_couple t_arm t_cap_force t_volume t_filling t_a_start t_b_start t_b_list "
     "w_particle w_wall w_fn w_start wet_scalars wet_reservoir pos_at_build h_at_build "
     "lo_at_build hi_at_build damp_force damp_torque stress_now"
 ).split()

@@ -325,7 +325,17 @@ struct SceneCheckpoint {
     d["t_shear"] = arr(t.shear);
     d["t_flags"] = arr(t.flags);
     d["t_fn"] = arr(t.fn);
-    d["t_force"] = arr(t.force);
+    {  // (the checkpoint keeps the flat (P,3), (P,3), (P,2) arrays)
+      std::vector<double> f, c, m;
+      for (const PairOut& o : t.out) {
+        f.insert(f.end(), o.force, o.force + 3);
+        c.insert(c.end(), o.couple, o.couple + 3);
+        m.insert(m.end(), o.arm, o.arm + 2);
+      }
+      d["t_force"] = arr(f);
+      d["t_couple"] = arr(c);
+      d["t_arm"] = arr(m);
+    }
     d["t_cap_force"] = arr(t.cap_force);
     d["t_volume"] = arr(t.volume);
     d["t_filling"] = arr(t.filling);
@@ -529,8 +539,24 @@ struct SceneCheckpoint {
              ", expected a combination of 1 (contact), 2 (bridge), 4 (event)");
     per_pair("t_fn", pt.fn, 1, "one per pair");
     all_finite("t_fn", pt.fn);
-    per_pair("t_force", pt.force, 3, "3 per pair");
-    all_finite("t_force", pt.force);
+    {
+      std::vector<double> f, c, m;
+      per_pair("t_force", f, 3, "3 per pair");
+      per_pair("t_couple", c, 3, "3 per pair");
+      per_pair("t_arm", m, 2, "2 per pair");
+      all_finite("t_force", f);
+      all_finite("t_couple", c);
+      all_finite("t_arm", m);
+      pt.out.assign(np, PairOut{});
+      for (size_t k = 0; k < np; ++k) {
+        for (int q = 0; q < 3; ++q) {
+          pt.out[k].force[q] = f[3 * k + q];
+          pt.out[k].couple[q] = c[3 * k + q];
+        }
+        pt.out[k].arm[0] = m[2 * k];
+        pt.out[k].arm[1] = m[2 * k + 1];
+      }
+    }
     {
       const size_t k1 = pt.wet ? np : 0, k2 = pt.wet ? 2 * np : 0;
       const char* per1 = pt.wet ? "one per pair in a wet scene" : "none in a dry scene (t_wet 0)";

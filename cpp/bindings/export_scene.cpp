@@ -74,7 +74,7 @@ py::dict interactions(const Scene& s) {
     const double dist = d.norm();
     for (int c = 0; c < 3; ++c) {
       S(k, c) = s.pairs.shift[3 * k + c];
-      F(k, c) = s.pairs.force[3 * k + c];
+      F(k, c) = s.pairs.out[k].force[c];
       T(k, c) = s.pairs.shear[3 * k + c];
       L(k, c) = d[c];
       N(k, c) = dist > 0 ? d[c] / dist : 0.0;

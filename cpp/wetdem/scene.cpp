@@ -45,24 +45,28 @@ WETDEM_INLINE inline double damping_term(double mag, double v) {
   return out;
 }
 
-// The per-pair forces are kept for the diagnostics only: the step never reads them back. Above
-// kFarParticles (24 B a pair, 17 MB at 100 000 spheres) they are far larger than the caches,
-// where a plain store first reads the line it overwrites and a streaming store does not.
-WETDEM_INLINE inline void put_force(double* o, const Vec3& f, bool far) {
-#if defined(__SSE2__) && defined(__x86_64__)
-  if (far) {
-    for (int q = 0; q < 3; ++q) {
-      long long bits;
-      const double fq = f[q];
-      std::memcpy(&bits, &fq, sizeof bits);
-      _mm_stream_si64(reinterpret_cast<long long*>(o + q), bits);
-    }
-    return;
-  }
+// Above kFarParticles the pair records (64 B a pair, 29 MB at 100 000 spheres) are far larger
+// than the caches, and a plain store first reads the line it overwrites; a streaming store
+// skips that read: the record is written whole, 16 bytes at a time into one write-combining
+// buffer (dry100k 1.22x faster, minima of an interleaved A/B; the same bits). Below, the
+// records stay in the L3 cache for the particle pass, which streaming would send to memory
+// (dry10k 0.87x).
+WETDEM_INLINE inline void stream_record(PairOut& o, const double f[3], const double c[3],
+                                        double arm0, double arm1) {
+#if defined(__SSE2__)
+  double* d = o.force;  // force[3], couple[3], arm[2]: 8 consecutive doubles, one line
+  _mm_stream_pd(d, _mm_set_pd(f[1], f[0]));
+  _mm_stream_pd(d + 2, _mm_set_pd(c[0], f[2]));
+  _mm_stream_pd(d + 4, _mm_set_pd(c[2], c[1]));
+  _mm_stream_pd(d + 6, _mm_set_pd(arm1, arm0));
 #else
-  (void)far;
+  for (int q = 0; q < 3; ++q) {
+    o.force[q] = f[q];
+    o.couple[q] = c[q];
+  }
+  o.arm[0] = arm0;
+  o.arm[1] = arm1;
 #endif
-  for (int q = 0; q < 3; ++q) o[q] = f[q];
 }
 
 inline Vec3 wall_normal(int wall) {  // unit normal pointing from the wall into the box
@@ -153,23 +157,17 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
     double n[kChunk][3], gap[kChunk];    // unit normal, surface gap
     double fcap[kChunk];                 // capillary force (attraction) [N]
     double f[kChunk][3];                 // total force on b, for the stress sums
-    Index xs[kChunk];                    // cross record of the pair, the spare if local
     bool stressed[kChunk];               // adds to the stress sums
     int contact[kChunk], apart[kChunk];  // survivors in contact (gap < 0), and apart
   };
 
   const bool sums = need_stress || need_power;
   // Above this many spheres, positions, velocities and spins (72 B per sphere) are far larger
-  // than L2 and their b sides are fetched a chunk ahead (below); and the per-pair forces (about
-  // 100 B per sphere), which the step does not read back, are streamed to memory (put_force).
+  // than L2 and their b sides are fetched a chunk ahead (below); and the pair records (about
+  // 280 B per sphere), with the rest of the state, outgrow the L3 cache: they are streamed to
+  // memory (stream_record).
   constexpr Index kFarParticles = 32768;
-  if (!pairs.cross_ready) pairs.index_cross(p.n);
-  sum_f_.resize(static_cast<size_t>(3 * p.n));
-  sum_t_.resize(static_cast<size_t>(3 * p.n));
-  // One owner group (interactions.hpp) of particles [i0, i1) and their pairs [b0, b1).
-  auto group = [&](Index g, Acc& block_acc) {
-    const Index i0 = g * kGroup, i1 = std::min(p.n, i0 + kGroup);
-    const Index b0 = pairs.a_start[i0], b1 = pairs.a_start[i1];
+  const Acc tot = block_sum_ranges<18>(np, [&](Index b0, Index b1, Acc& block_acc) {
     Chunk c;
     contact::Batch B;
     Acc acc = block_acc;  // (a local, for the same reason as the pointers below)
@@ -183,6 +181,7 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
     std::uint8_t* const flags = pairs.flags.data();
     double* const shear = pairs.shear.data();
     double* const fn = pairs.fn.data();
+    PairOut* const out = pairs.out.data();
     double* const cap_force = pairs.cap_force.data();
     double* const volume = pairs.volume.data();
     double* const filling = pairs.filling.data();
@@ -197,17 +196,6 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
     const Mat3 h = cell.h, Lc = cell.L;
     const bool per = periodic, rot = rotations, dashpot = law.beta > 0;
     const bool far = p.n > kFarParticles;
-    double* const sf = sum_f_.data();
-    double* const st = sum_t_.data();
-    double* const force = pairs.force.data();
-    CrossOut* const xo = pairs.x_out.data();
-    const Index nx = static_cast<Index>(pairs.x_out.size());  // the spare record's index
-    Index xc = pairs.x_group[g];                              // cross pairs before this pair
-    const Vec3 gv = gravity;
-    for (Index i = i0; i < i1; ++i) {  // the initial values of the group's sums
-      store3(sf, i, mass[i] * gv);
-      store3(st, i, Vec3::Zero());
-    }
 
     // Stage 1: geometry and the cheap reject. Returns whether pair k goes on to the normals.
     auto survive = [&](Index k, Chunk& c, int s) WETDEM_INLINE {
@@ -219,9 +207,6 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
       const double ra = radius[a], rb = radius[b];
       const double dist2 = d.squaredNorm(), rsum = ra + rb;
       // (written whether or not the pair survives: slot s is free until it does)
-      const bool cross = (b < i0) | (b >= i1);
-      c.xs[s] = cross ? xc : nx;
-      xc += static_cast<Index>(cross);
       c.k[s] = k;
       for (int q = 0; q < 3; ++q) c.d[s][q] = d[q];
       c.dist2[s] = dist2;
@@ -339,37 +324,6 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
         }
       }
     };
-    // The pair's force on b and b's arm x couple into its cross record (the spare if local),
-    // and into the two particles' sums (owner groups, interactions.hpp): straight from the
-    // registers (a value stored 8 bytes at a time and loaded back 16 at a time cannot be
-    // forwarded: it stalls the load until the stores retire).
-    CrossOut spare;
-    double spare_f[3], spare_t[3];
-    auto add_pair = [&](const Chunk& c, int s, const Vec3& f, bool torque, const Vec3& ta,
-                        const Vec3& tb) WETDEM_INLINE {
-      const Index k = c.k[s];
-      const bool local = c.xs[s] == nx;
-      CrossOut* const r = local ? &spare : xo + c.xs[s];
-      for (int q = 0; q < 3; ++q) {
-        r->force[q] = f[q];
-        r->torque[q] = tb[q];
-      }
-      const Index a = pa[k], b = pb[k];
-      double* const fa = sf + 3 * a;
-      double* const fb = local ? sf + 3 * b : spare_f;
-      for (int q = 0; q < 3; ++q) {
-        fa[q] -= f[q];
-        fb[q] += f[q];
-      }
-      if (torque) {
-        double* const ta_ = st + 3 * a;
-        double* const tb_ = local ? st + 3 * b : spare_t;
-        for (int q = 0; q < 3; ++q) {
-          ta_[q] -= ta[q];
-          tb_[q] -= tb[q];
-        }
-      }
-    };
     // Outputs of survivor s, apart (gap >= 0): no contact force, the bridge's if any.
     auto apart = [&](Chunk& c, int s) WETDEM_INLINE {
       const Index k = c.k[s];
@@ -378,19 +332,23 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
       flags[k] &= static_cast<std::uint8_t>(~kInContact);
       fn[k] = 0.0;
       const Vec3 f = -fcap * n;
-      for (int q = 0; q < 3; ++q) {
-        shear[3 * k + q] = 0.0;
-        c.f[s][q] = f[q];
+      PairOut& o = out[k];
+      if (far) {  // (streamed whole: the arms as 0, which multiply a zero couple)
+        constexpr double zero[3] = {0.0, 0.0, 0.0};
+        for (int q = 0; q < 3; ++q) {
+          shear[3 * k + q] = 0.0;
+          c.f[s][q] = f[q];
+        }
+        stream_record(o, c.f[s], zero, 0.0, 0.0);
+      } else {
+        for (int q = 0; q < 3; ++q) {
+          shear[3 * k + q] = 0.0;
+          o.force[q] = f[q];
+          o.couple[q] = 0.0;
+          c.f[s][q] = f[q];
+        }
       }
-      put_force(force + 3 * k, f, far);
       c.stressed[s] = kWet && fcap != 0.0;
-      // (dry: no force, and sums that a zero would not change; the cross record is zeroed)
-      if (kWet && fcap != 0.0) {
-        add_pair(c, s, f, false, Vec3::Zero(), Vec3::Zero());
-      } else if (c.xs[s] != nx) {
-        CrossOut& r = xo[c.xs[s]];
-        for (int q = 0; q < 3; ++q) r.force[q] = r.torque[q] = 0.0;
-      }
     };
 
     // Stage 4: the contacts of the chunk, as one batch (contact::evaluate): gather, evaluate
@@ -428,14 +386,26 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
       acc[9] += B.slip[j];      // work of sliding (+0 without slip: the same sum)
       flags[k] |= kInContact;
       fn[k] = B.fn[j];
-      const Vec3 f(B.f[0][j], B.f[1][j], B.f[2][j]), cp(B.cp[0][j], B.cp[1][j], B.cp[2][j]);
-      for (int q = 0; q < 3; ++q) {
-        shear[3 * k + q] = B.fs[q][j];
-        c.f[s][q] = f[q];
+      if (far) {
+        double cp[3];
+        for (int q = 0; q < 3; ++q) {
+          shear[3 * k + q] = B.fs[q][j];
+          c.f[s][q] = B.f[q][j];
+          cp[q] = B.cp[q][j];
+        }
+        stream_record(out[k], c.f[s], cp, B.arm_a[j], B.arm_b[j]);
+      } else {
+        PairOut& o = out[k];
+        for (int q = 0; q < 3; ++q) {
+          shear[3 * k + q] = B.fs[q][j];
+          o.force[q] = B.f[q][j];
+          o.couple[q] = B.cp[q][j];
+          c.f[s][q] = B.f[q][j];
+        }
+        o.arm[0] = B.arm_a[j];
+        o.arm[1] = B.arm_b[j];
       }
-      put_force(force + 3 * k, f, far);
       c.stressed[s] = true;
-      add_pair(c, s, f, true, B.arm_a[j] * cp, B.arm_b[j] * cp);
     };
 
     for (Index k0 = b0; k0 < b1; k0 += kChunk) {
@@ -529,22 +499,10 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
       }
     }
 #if defined(__SSE2__)
-    if (far) _mm_sfence();  // the streamed forces, visible to the other threads
+    if (far) _mm_sfence();  // the streamed records, visible to the particle pass's threads
 #endif
     block_acc = acc;
-  };
-  // groups in any order (each is self-contained), their sums added in group order
-  const Index ng = n_groups(p.n);
-  std::vector<Acc> part(static_cast<size_t>(ng));
-#pragma omp parallel for schedule(static) if (ng >= kMinParallelBlocks)
-  for (Index g = 0; g < ng; ++g) {
-    Acc a{};
-    group(g, a);
-    part[static_cast<size_t>(g)] = a;
-  }
-  Acc tot{};
-  for (const Acc& a : part)
-    for (int q = 0; q < 18; ++q) tot[q] += a[q];
+  });
   if constexpr (kWet) {
     if (tot[11] > 0) settle_bridge_events();
   }
@@ -721,21 +679,27 @@ void Scene::particle_pass(bool finish, double kick, bool start) {
   if (periodic) F = hn * h_at_build_.inverse();
   const bool deformed = periodic && !(F - Mat3::Identity()).isZero(0.0);
   const bool have_ref = start && pos_at_build_.size() == p.pos.size();
-  constexpr Index kPrefetch = 8;
-  const Index nx_list = static_cast<Index>(pairs.x_list.size());
   int bad = 0;
   double disp2 = 0.0;
+  constexpr Index kPrefetch = 16;
+  const Index nb_list = static_cast<Index>(pairs.b_list.size());
 #pragma omp parallel for schedule(static) reduction(max : bad, disp2) if (p.n > kReduceBlock)
   for (Index i = 0; i < p.n; ++i) {
     if (finish) {
-      // the weight and local pairs (summed by the interaction loop), then the cross records
-      Vec3 f = load3(sum_f_.data(), i), t = load3(sum_t_.data(), i);
-      for (Index q = pairs.x_start[i]; q < pairs.x_start[i + 1]; ++q) {
-        // (scattered: fetch the record kPrefetch entries ahead while this one is summed)
-        if (q + kPrefetch < nx_list) __builtin_prefetch(&pairs.x_out[pairs.x_list[q + kPrefetch]]);
-        const CrossOut& o = pairs.x_out[pairs.x_list[q]];
-        f += Vec3(o.force[0], o.force[1], o.force[2]);
-        t -= Vec3(o.torque[0], o.torque[1], o.torque[2]);
+      Vec3 f = p.mass[i] * gravity, t = Vec3::Zero();
+      for (Index e = pairs.a_start[i]; e < pairs.a_start[i + 1]; ++e) {
+        const PairOut& o = pairs.out[e];
+        f -= o.f();
+        t -= o.arm[0] * o.c();
+      }
+      for (Index q = pairs.b_start[i]; q < pairs.b_start[i + 1]; ++q) {
+        const Index e = pairs.b_list[q];
+        // the b-side slots are scattered: fetch the one kPrefetch entries ahead (about two
+        // particles on) while this one is summed
+        if (q + kPrefetch < nb_list) __builtin_prefetch(&pairs.out[pairs.b_list[q + kPrefetch]]);
+        const PairOut& o = pairs.out[e];
+        f += o.f();
+        t -= o.arm[1] * o.c();
       }
       if (!periodic) {
         for (Index q = wall_contacts.start[i]; q < wall_contacts.start[i + 1]; ++q)
@@ -1122,7 +1086,7 @@ Mat3 Scene::love_stress(int part) const {
   auto tot = block_sum<9>(np, [&](Index k, std::array<double, 9>& acc) {
     if (part == 2 && !wet_pairs) return;  // no capillary forces in a dry scene
     const Vec3 d = branch(k);
-    Vec3 f = load3(pairs.force.data(), k);
+    Vec3 f = pairs.out[k].f();
     if (wet_pairs) {
       const Vec3 fc = (-pairs.cap_force[k] / d.norm()) * d;  // capillary force on b
       f = (part == 2) ? fc : (part == 1 ? Vec3(f - fc) : f);
@@ -1178,7 +1142,7 @@ Mat3 Scene::boundary_stress() const {
     Vec3 c;
     for (int q = 0; q < 3; ++q) c[q] = std::floor(sb[q]) - std::floor(sa[q]);
     if (c.isZero(0.0)) return;
-    const Vec3 l = h * c, f = load3(pairs.force.data(), k);
+    const Vec3 l = h * c, f = pairs.out[k].f();
     for (int r = 0; r < 3; ++r)
       for (int q = 0; q < 3; ++q) acc[3 * r + q] += f[r] * l[q];
   });
@@ -1326,10 +1290,9 @@ std::vector<double> Scene::resultant_forces() const {
 #pragma omp parallel for schedule(static) if (p.n > kReduceBlock)
   for (Index i = 0; i < p.n; ++i) {
     Vec3 f = p.mass[i] * gravity;
-    for (Index e = pairs.a_start[i]; e < pairs.a_start[i + 1]; ++e)
-      f -= load3(pairs.force.data(), e);
+    for (Index e = pairs.a_start[i]; e < pairs.a_start[i + 1]; ++e) f -= pairs.out[e].f();
     for (Index q = pairs.b_start[i]; q < pairs.b_start[i + 1]; ++q)
-      f += load3(pairs.force.data(), pairs.b_list[q]);
+      f += pairs.out[pairs.b_list[q]].f();
     if (!periodic)
       for (Index q = wall_contacts.start[i]; q < wall_contacts.start[i + 1]; ++q)
         f += wall_contacts.fn[q] * wall_normal(wall_contacts.wall[q]);
@@ -1344,7 +1307,7 @@ double Scene::unbalanced_force_ratio() const {
   const auto r = block_sum<1>(
       p.n, [&](Index i, std::array<double, 1>& acc) { acc[0] += load3(res.data(), i).norm(); });
   const auto c = block_sum<2>(pairs.size(), [&](Index k, std::array<double, 2>& acc) {
-    const double f = load3(pairs.force.data(), k).norm();
+    const double f = pairs.out[k].f().norm();
     if (f > 0) {
       acc[0] += f;
       acc[1] += 1;

@@ -147,9 +147,6 @@ class Scene {
   // d(measured stress_k)/d(strain rate_j) of the dashpots at the last force evaluation [Pa s]
   // (stress control with a dashpot only; else zero): the servo's viscous response
   Mat3 viscous_modulus_ = Mat3::Zero();
-  // (N,3) each particle's force and torque from its local pairs (and its weight), summed by the
-  // interaction loop; the particle pass adds the cross records (PairTable, owner groups)
-  std::vector<double> sum_f_, sum_t_;
 
   bool needs_rebuild() const;
   void compute_forces();
