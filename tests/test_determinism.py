@@ -61,6 +61,9 @@ def test_same_run_twice_is_bit_identical(law):
 # cpp/wetdem/reduce.hpp). These gases hold about 1.1 pairs a sphere: 2500 spheres stay on one
 # thread (and test the particle pass only); 9000 spheres split their pair blocks between the
 # threads (checked below), so that pairs written by both threads meet in one particle's sum.
+PARALLEL_PAIRS = 4 * 2048  # kMinParallelBlocks x kReduceBlock
+
+
 @pytest.mark.parametrize(
     "case",
     [
@@ -85,8 +88,8 @@ def test_one_and_two_threads_bit_identical(case):
     (held, a), (held2, b) = sheared_run(1, **case), sheared_run(2, **case)
     # the run exercised the sums: contacts (and bridges, wet) were carrying force at its end
     assert held[0] > 0 and held == held2
-    if case.get("n", 2500) > 2500:
-        assert held[2] >= 4 * 2048  # the pair loop ran on both threads
+    if "n" in case:  # (the 9000-sphere cases)
+        assert held[2] >= PARALLEL_PAIRS  # the pair loop ran on both threads
     if "water" in case:
         assert held[1] > 0
     for x, y in zip(a, b):
