@@ -227,7 +227,8 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
         double rup;
         if constexpr (kTable) {
           capillary::TableSlot& sl = slot_p[k];
-          rup = (sl.r1 == ra && sl.r2 == rb) ? sl.rupture : cap.prepare(ra, rb, suction, sl);
+          rup =
+              (sl.r1 == ra && sl.r2 == rb) ? sl.rupture(ra, rb) : cap.prepare(ra, rb, suction, sl);
         } else {
           double* rc = &rupture_p[3 * k];
           if (rc[0] != ra || rc[1] != rb) {
@@ -405,23 +406,21 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
         o.arm[0] = B.arm_a[j];
         o.arm[1] = B.arm_b[j];
       }
-      c.stressed[s] = true;
     };
 
     for (Index k0 = b0; k0 < b1; k0 += kChunk) {
       const Index k1 = std::min(b1, k0 + kChunk);
       int ns = 0, nc = 0;
       if constexpr (kTable) {
-        // (a slot is 3 cache lines that a large scene holds in memory, read by the reject and
+        // (a slot is 2 cache lines that a large scene holds in memory, read by the reject and
         // the bridge stages: fetch the next chunk's while this one is evaluated; 100k wet
-        // forces 41.5 -> 37 ms per step at chunks of 32. Every line: 144 bytes always span
-        // three, and the middle one holds the last gap or the rupture gap)
+        // forces 41.5 -> 37 ms per step at chunks of 32, when a slot spanned 3 lines)
         if (slots) {
+          static_assert(alignof(capillary::TableSlot) == 64, "slots start on a cache line");
           for (Index k = k0 + kChunk; k < std::min(np, k1 + kChunk); ++k) {
             const char* sl = reinterpret_cast<const char*>(&slot_p[k]);
-            constexpr int kSize = sizeof(capillary::TableSlot);
-            for (int off = 0; off < kSize; off += 64) __builtin_prefetch(sl + off);
-            __builtin_prefetch(sl + kSize - 1);
+            for (size_t off = 0; off < sizeof(capillary::TableSlot); off += 64)
+              __builtin_prefetch(sl + off);
           }
         }
       }

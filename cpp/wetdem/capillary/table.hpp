@@ -145,19 +145,23 @@ class YLTableData {
 // radii at this table and suction (the (u, r) stencil's rupture gap, and the (u, r)-weighted
 // column of the current eta cell). Keyed by the radii, so a slot that a rebuild hands to
 // another pair of the same radii stays valid; the owner resets all slots when the suction or
-// the law changes. 144 bytes.
-struct TableSlot {
+// the law changes. 128 bytes, aligned: two cache lines (144 unaligned bytes always spanned
+// three, and the loop reads every survivor's slot in every step).
+struct alignas(64) TableSlot {
   double r1 = std::numeric_limits<double>::quiet_NaN(), r2 = r1;
-  double drup = 0.0;        // D_rup / L (inside the domain)
-  double rupture = 0.0;     // rupture distance [m] (the exact solver's outside the domain)
-  std::int32_t k0 = -1;     // eta stencil origin of col (-1: none yet)
-  std::int32_t inside = 0;  // (u, r) inside the table's domain
-  float col[4 * 4] = {};    // column<4>() at k0
-  // the last bridge found, at dimensionless gap g (NaN: none): a pair in contact has g = 0
-  // in every step, so its bridge is the same
-  double g = std::numeric_limits<double>::quiet_NaN();
-  double v[4] = {};  // force, volume, filling angles (small sphere, large sphere) in L units
+  // inside the domain, D_rup / L (the rupture distance is drup L); outside, the exact
+  // solver's rupture distance [m]
+  double drup = 0.0;
+  std::int32_t k0 = -1;    // eta stencil origin of col (-1: none yet)
+  std::int8_t inside = 0;  // (u, r) inside the table's domain
+  std::int8_t touch = 0;   // v is the bridge at g = 0 (a pair in contact: the same every step)
+  float col[4 * 4] = {};   // column<4>() at k0
+  // the last bridge found: force, volume, filling angles (small sphere, large sphere), L units
+  double v[4] = {};
+  // the rupture distance [m] for these radii (the bits that prepare() returned)
+  double rupture(double ra, double rb) const { return inside ? drup * (0.5 * (ra + rb)) : drup; }
 };
+static_assert(sizeof(TableSlot) == 128, "a table slot fills two cache lines");
 
 // The bridges of a chunk of the DEM loop that need the table, evaluated stage by stage
 // (YoungLaplaceTable::eval_dem_begin queues one, eval_dem_finish evaluates all queued).
@@ -192,7 +196,7 @@ struct YoungLaplaceTable {
   void eval_dem_finish(TableBatch& tb, double suction) const;
   // The bridge that a slot holds for these radii (its last one, or the one just finished).
   void slot_bridge(double r1, double r2, const TableSlot& slot, Bridge& br) const {
-    br.rupture = slot.rupture;
+    br.rupture = slot.rupture(r1, r2);
     set_bridge(slot.v, 0.5 * (r1 + r2), r1 > r2, br);
   }
   // Fills slot for these radii (domain, rupture gap; no column yet) and returns the rupture
@@ -343,18 +347,17 @@ inline double YoungLaplaceTable::prepare(double r1, double r2, double suction,
   slot.r1 = r1;
   slot.r2 = r2;
   slot.k0 = -1;
-  slot.g = std::numeric_limits<double>::quiet_NaN();
+  slot.touch = 0;
   slot.inside = table->in_domain(u, r);
   if (!slot.inside) {
-    slot.rupture = YoungLaplace{gamma, table->theta()}.rupture_distance(r1, r2, suction);
-    return slot.rupture;
+    slot.drup = YoungLaplace{gamma, table->theta()}.rupture_distance(r1, r2, suction);
+    return slot.drup;
   }
   int i0, j0;
   double wu[4], wr[4];
   table->ur_stencil(std::log(u), std::log(r), i0, j0, wu, wr);
   slot.drup = table->rupture_at(i0, j0, wu, wr);
-  slot.rupture = slot.drup * L;
-  return slot.rupture;
+  return slot.drup * L;
 }
 
 inline bool YoungLaplaceTable::eval_dem_begin(double r1, double r2, double gap, double suction,
@@ -366,9 +369,9 @@ inline bool YoungLaplaceTable::eval_dem_begin(double r1, double r2, double gap, 
   }
   const double L = 0.5 * (r1 + r2);
   const double g = fmax_num(gap, 0.0) / L;
-  br.rupture = slot.rupture;
+  br.rupture = slot.drup * L;
   if (!(g <= slot.drup)) return false;
-  if (g == slot.g) {  // (a contact, g = 0, hits every step)
+  if (g == 0.0 && slot.touch) {  // (a contact hits every step)
     set_bridge(slot.v, L, r1 > r2, br);
     return false;
   }
@@ -406,7 +409,7 @@ inline void YoungLaplaceTable::eval_dem_finish(TableBatch& tb, double suction) c
   for (int i = 0; i < m; ++i) {
     TableSlot& slot = *tb.slot[i];
     for (int q = 0; q < 4; ++q) slot.v[q] = v[4 * i + q];
-    slot.g = tb.g[i];
+    slot.touch = tb.g[i] == 0.0;
   }
   tb.m = 0;
 }
