@@ -157,11 +157,21 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
     double n[kChunk][3], gap[kChunk];    // unit normal, surface gap
     double fcap[kChunk];                 // capillary force (attraction) [N]
     double f[kChunk][3];                 // total force on b, for the stress sums
-    bool stressed[kChunk];               // adds to the stress sums
     int contact[kChunk], apart[kChunk];  // survivors in contact (gap < 0), and apart
   };
 
   const bool sums = need_stress || need_power;
+  // The 27 periodic images h s, s in {-1, 0, 1}^3 (the only shifts a pair holds), each the
+  // same expression as h * Vec3(s) in the loop, so the same bits: a pair adds its entry, at
+  // index 9 (s0 + 1) + 3 (s1 + 1) + (s2 + 1), instead of converting its shift and
+  // multiplying (a 3 x 3 product per pair: about 20 instructions of the reject stage's 50).
+  alignas(16) double image[27][3];
+  if (periodic) {
+    for (int i = 0; i < 27; ++i) {
+      const Vec3 hs = cell.h * Vec3(double(i / 9 - 1), double((i / 3) % 3 - 1), double(i % 3 - 1));
+      for (int q = 0; q < 3; ++q) image[i][q] = hs[q];
+    }
+  }
   // Above this many spheres, positions, velocities and spins (72 B per sphere) are far larger
   // than L2 and their b sides are fetched a chunk ahead (below); and the pair records (about
   // 280 B per sphere), with the rest of the state, outgrow the L3 cache: they are streamed to
@@ -193,7 +203,8 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
     capillary::TableSlot* const slot_p = table_slots_.data();
     double* const rupture_p = rupture_.data();
     capillary::BridgeMemo* const memo_p = memos_.data();
-    const Mat3 h = cell.h, Lc = cell.L;
+    const Mat3 Lc = cell.L;
+    const double* const img = &image[0][0];
     const bool per = periodic, rot = rotations, dashpot = law.beta > 0;
     const bool far = p.n > kFarParticles;
 
@@ -202,7 +213,8 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
       const Index a = pa[k], b = pb[k];
       Vec3 d = load3(x, b) - load3(x, a);
       if (per) {
-        d += h * Vec3(shift[3 * k], shift[3 * k + 1], shift[3 * k + 2]);
+        const int im = 9 * shift[3 * k] + 3 * shift[3 * k + 1] + shift[3 * k + 2] + 13;
+        d += load3(img, im);
       }
       const double ra = radius[a], rb = radius[b];
       const double dist2 = d.squaredNorm(), rsum = ra + rb;
@@ -349,7 +361,6 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
           c.f[s][q] = f[q];
         }
       }
-      c.stressed[s] = kWet && fcap != 0.0;
     };
 
     // Stage 4: the contacts of the chunk, as one batch (contact::evaluate): gather, evaluate
@@ -470,12 +481,33 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
         rot ? contact::evaluate_batch<false, true>(law, B, step)
             : contact::evaluate_batch<false, false>(law, B, step);
       for (int j = 0; j < nc; ++j) scatter(c, c.contact[j], B, j, acc);
-      if (sums) {  // in pair order
+      if (sums) {
+        // sum f_r d_q into acc[3 r + q] in pair order, two sums to a vector register:
+        // (0 1) (3 4) (6 7) take f_r (d_0, d_1), (2 5) (f_0, f_1) d_2, 8 alone. Every
+        // survivor, without a branch: a pair apart without a bridge has f = +-0, and a term
+        // +-0 leaves every sum's bits as they are (each starts at +0, so none is ever -0)
+        using V2 = double __attribute__((vector_size(16)));
+        V2 s01 = {acc[0], acc[1]}, s34 = {acc[3], acc[4]}, s67 = {acc[6], acc[7]};
+        V2 s25 = {acc[2], acc[5]};
+        double s8 = acc[8];
         for (int s = 0; s < ns; ++s) {
-          if (!c.stressed[s]) continue;
-          for (int r = 0; r < 3; ++r)
-            for (int q = 0; q < 3; ++q) acc[3 * r + q] += c.f[s][r] * c.d[s][q];
+          const double f0 = c.f[s][0], f1 = c.f[s][1], f2 = c.f[s][2], d2 = c.d[s][2];
+          const V2 dxy = {c.d[s][0], c.d[s][1]}, f01 = {f0, f1};
+          s01 += f0 * dxy;
+          s34 += f1 * dxy;
+          s67 += f2 * dxy;
+          s25 += f01 * d2;
+          s8 += f2 * d2;
         }
+        acc[0] = s01[0];
+        acc[1] = s01[1];
+        acc[2] = s25[0];
+        acc[3] = s34[0];
+        acc[4] = s34[1];
+        acc[5] = s25[1];
+        acc[6] = s67[0];
+        acc[7] = s67[1];
+        acc[8] = s8;
       }
       if (need_eta) {
         // H_kj = (1/V) sum c (d_k n_k)(d_j n_j) over the contacts: an affine strain rate
