@@ -45,6 +45,13 @@ target_compile_options(_core PRIVATE -fno-math-errno -fno-trapping-math)
 target_compile_options(_core PRIVATE -ffp-contract=off)
 if(WETDEM_NATIVE)
   target_compile_options(_core PRIVATE -march=native)
+  # -ffp-contract does not reach intrinsics: where the target has FMA, Eigen's packet products
+  # call fused multiply-adds themselves (a sheared cell's state hash differed from the baseline
+  # build's; -march=x86-64-v3 -mno-fma gave the baseline's bits). Eigen refuses AVX-512 without
+  # FMA, so that goes too.
+  if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+    target_compile_options(_core PRIVATE -mno-fma -mno-avx512f)
+  endif()
 endif()
 if(WETDEM_OPENMP)
   find_package(OpenMP REQUIRED COMPONENTS CXX)
