@@ -14,12 +14,20 @@ same warm-up and timed step counts under an axial strain rate along z (inertial 
 lateral strain 0).
 
 * dry-linear: wetdem linear law (Y = 50 MPa, P = 0.5, 30 degrees, local damping 0.2) vs YADE
-  FrictMat + Law2_ScGeom_FrictPhys_CundallStrack (NewtonIntegrator damping 0.2).
+  FrictMat + Law2_ScGeom_FrictPhys_CundallStrack (NewtonIntegrator damping 0.2), with
+  Ig2_Sphere_Sphere_ScGeom's avoidGranularRatcheting off (wetdem does not scale the relative
+  velocity by (R1 + R2) / (R1 + R2 - overlap)).
 * dry-hertz: wetdem Hertz-Mindlin (E = 50 MPa, nu = 0.25, 30 degrees, restitution 0.5 by a
   dashpot, no local damping) vs LIGGGHTS ``gran model hertz tangential history`` (the same E, nu,
-  mu, and the restitution that gives wetdem's dashpot ratio beta through LIGGGHTS' formula).
+  mu, and the restitution that gives wetdem's dashpot ratio beta through LIGGGHTS' formula;
+  ``tangential_damping off``: wetdem's dashpot is normal only).
+  The strain: ``fix deform ... remap v`` with the atoms started on the affine velocity field, so
+  that LIGGGHTS' contacts see the mean strain rate as wetdem's (and YADE's) do; ``remap x``
+  (``--liggghts-remap x``) leaves it out of every contact velocity, and zz came out 10 % low.
 * wet-willett: dry-linear + Willett bridges (wetdem ``willett`` vs YADE ViscElCapMat
   ``Willett_numeric``), the same volume V = 1e-3 R_mean^3 in every bridge, one per contact.
+  Its stresses differ under strain (mean +5 %): YADE's ViscEl law takes the periodic image's
+  shift velocity with the wrong sign (tests/test_peers.py, PEERS.md, stop 23).
 * wet-soulie: dry-hertz + Soulie bridges (wetdem ``soulie`` vs LIGGGHTS ``cohesion
   easo/capillary/viscous``, fluid viscosity 0), wetdem's V equal to LIGGGHTS' mean bridge volume.
 
@@ -68,6 +76,7 @@ SCENES = {
 }
 YADE = shutil.which("yade")
 RATE_SCALE = 1.0
+LIGGGHTS_REMAP = "v"
 
 
 # ----------------------------------------------------------------------------- scene set-up
@@ -216,6 +225,10 @@ def run_liggghts(name, p, wet, procs, warmup, steps, tmp) -> dict:
         "timestep": p.timestep,
         "strain_rate": C.strain_rate() * RATE_SCALE,
         "skin": 0.25 * float(np.median(p.radii)),  # wetdem's default Verlet skin
+        # remap v: the atoms carry the affine velocity field (as wetdem's contacts see L d);
+        # remap x: LIGGGHTS' usual set-up, whose contacts never see it (PEERS.md, stop 23)
+        "affine_velocity": LIGGGHTS_REMAP == "v",
+        "box_z": float(p.cell[2, 2]),
         "warmup": warmup,
         "steps": steps,
         "thermo_every": warmup + steps,
@@ -286,11 +299,20 @@ def main(argv=None):
         default=1.0,
         help="multiply the axial strain rate (0: same steps at fixed cell, for the stress check)",
     )
+    ap.add_argument(
+        "--liggghts-remap",
+        choices=["v", "x"],
+        default="v",
+        help="LIGGGHTS' fix deform: v (default) starts the atoms on the affine velocity field "
+        "and offsets the ghosts' velocities, so that its contacts see the mean strain rate as "
+        "wetdem's do; x moves positions only (its contacts never see the mean strain rate)",
+    )
     ap.add_argument("--no-check", action="store_true", help="skip the two-sphere checks")
     ap.add_argument("--json", help="write every figure to this file")
     a = ap.parse_args(argv)
-    global RATE_SCALE
+    global RATE_SCALE, LIGGGHTS_REMAP
     RATE_SCALE = a.rate_scale
+    LIGGGHTS_REMAP = a.liggghts_remap
 
     have = {"yade": YADE is not None, "liggghts": L.available()}
     print(f"date {datetime.datetime.now().isoformat(timespec='seconds')}, commit {git_commit()}")

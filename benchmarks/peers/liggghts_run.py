@@ -84,7 +84,11 @@ def write_data(path, positions, radii, cell, density, types=None):
 def script(cfg) -> str:
     """The input script. cfg keys: data, young, poisson, friction, restitution, timestep,
     strain_rate, warmup, steps, skin, wet (dict or None), dump (path or None), fix_move
-    (velocity of atom 2 along x, two-sphere checks), thermo_every."""
+    (velocity of atom 2 along x, two-sphere checks), thermo_every; affine_velocity and box_z
+    (the cell's length along z, from 0): start the atoms on the affine velocity field of the
+    strain rate and deform with ``remap v`` (ghosts across the periodic faces get the box's
+    velocity), so that contacts see the mean strain rate; without it, ``remap x`` moves the
+    positions affinely and the velocities stay peculiar: no contact sees the mean strain rate."""
     mu = math.tan(math.radians(cfg["friction_deg"]))
     lines = [
         "atom_style granular",
@@ -115,6 +119,10 @@ def script(cfg) -> str:
             f"fix m10 all property/global surfaceLiquidContentInitial scalar "
             f"{_g(wet['liquid_content'])}",
         ]
+    # wetdem's Hertz-Mindlin law damps the normal part only; LIGGGHTS' hertz model also damps
+    # the tangential one unless told not to (normal_model_hertz.h, tangential_damping)
+    if not cfg.get("tangential_damping", False):
+        pair += " tangential_damping off"
     lines += [
         pair,
         "pair_coeff * *",
@@ -123,7 +131,15 @@ def script(cfg) -> str:
     if cfg.get("fix_move") is None:
         lines.append("fix integr all nve/sphere")
     if cfg.get("strain_rate"):
-        lines.append(f"fix strain all deform 1 z erate {_g(-cfg['strain_rate'])} remap x")
+        if cfg.get("affine_velocity"):
+            lz = cfg["box_z"]
+            lines.append(
+                f"velocity all ramp vz 0.0 {_g(-cfg['strain_rate'] * lz)} z 0.0 {_g(lz)} "
+                "sum yes units box"
+            )
+            lines.append(f"fix strain all deform 1 z erate {_g(-cfg['strain_rate'])} remap v")
+        else:
+            lines.append(f"fix strain all deform 1 z erate {_g(-cfg['strain_rate'])} remap x")
     if cfg.get("fix_move") is not None:
         lines += [
             "group mover id 2",
