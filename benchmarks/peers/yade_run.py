@@ -68,7 +68,15 @@ def build(cfg):
     O.engines = [
         ForceResetter(),
         InsertionSortCollider([Bo1_Sphere_Aabb()]),
-        InteractionLoop([Ig2_Sphere_Sphere_ScGeom()], [ip2], [law]),
+        # avoidGranularRatcheting (YADE's default True) scales the translational relative
+        # velocity of Cundall-Strack's shear increment by (R1 + R2) / (R1 + R2 - overlap)
+        # (McNamara et al.); wetdem's linear law, like YADE's ViscEl laws, takes it unscaled
+        # (tests/test_peers.py, sheared pairs): off unless the config asks for it
+        InteractionLoop(
+            [Ig2_Sphere_Sphere_ScGeom(avoidGranularRatcheting=cfg.get("avoid_ratcheting", False))],
+            [ip2],
+            [law],
+        ),
         NewtonIntegrator(damping=cfg["local_damping"]),
     ]
     O.dt = cfg["timestep"]
