@@ -25,9 +25,26 @@ HERE = Path(__file__).resolve().parent
 YADE = shutil.which("yade")
 
 
-def yade_pair(r1, r2, volume, gaps, *, young, stiffness_ratio, gamma, theta, overlap=1e-6):
+def _run_yade(script, cfg):
+    """Runs ``yade -j 1 -n -x script CONFIG.json`` on ``cfg`` (its "output" key is set here) in
+    a scratch directory and returns the JSON the script wrote there."""
     with tempfile.TemporaryDirectory() as tmp:
-        cfg = {
+        cfg = {**cfg, "output": str(Path(tmp) / "out.json")}
+        (Path(tmp) / "cfg.json").write_text(json.dumps(cfg))
+        subprocess.run(
+            [YADE, "-j", "1", "-n", "-x", str(HERE / script), str(Path(tmp) / "cfg.json")],
+            check=True,
+            capture_output=True,
+            timeout=300,
+            cwd=tmp,
+        )
+        return json.loads((Path(tmp) / "out.json").read_text())
+
+
+def yade_pair(r1, r2, volume, gaps, *, young, stiffness_ratio, gamma, theta, overlap=1e-6):
+    return _run_yade(
+        "yade_pair.py",
+        {
             "r1": r1,
             "r2": r2,
             "overlap": overlap,
@@ -38,17 +55,8 @@ def yade_pair(r1, r2, volume, gaps, *, young, stiffness_ratio, gamma, theta, ove
             "contact_angle": theta,
             "enlarge": 1.5,
             "gaps": [float(g) for g in gaps],
-            "output": str(Path(tmp) / "out.json"),
-        }
-        (Path(tmp) / "cfg.json").write_text(json.dumps(cfg))
-        subprocess.run(
-            [YADE, "-j", "1", "-n", "-x", str(HERE / "yade_pair.py"), str(Path(tmp) / "cfg.json")],
-            check=True,
-            capture_output=True,
-            timeout=300,
-            cwd=tmp,
-        )
-        return json.loads((Path(tmp) / "out.json").read_text())
+        },
+    )
 
 
 def willett_vs_yade(r1, r2, volume, *, young, stiffness_ratio, gamma=0.0728, theta=0.0):
@@ -300,8 +308,9 @@ def sheared_vs_yade(
         ("viscel", "viscel", False),
         ("viscelcap", "viscelcap", False),
     ]
-    with tempfile.TemporaryDirectory() as tmp:
-        cfg = {
+    y = _run_yade(
+        "yade_sheared.py",
+        {
             "cell": [SHEAR_EDGE] * 3,
             "positions": [list(x) for x in SHEAR_POSITIONS],
             "radii": [SHEAR_RADIUS] * len(SHEAR_POSITIONS),
@@ -313,25 +322,8 @@ def sheared_vs_yade(
             "timestep": timestep,
             "vel_grad": [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, -rate]],
             "steps": steps + 1,
-            "output": str(Path(tmp) / "out.json"),
-        }
-        (Path(tmp) / "cfg.json").write_text(json.dumps(cfg))
-        subprocess.run(
-            [
-                YADE,
-                "-j",
-                "1",
-                "-n",
-                "-x",
-                str(HERE / "yade_sheared.py"),
-                str(Path(tmp) / "cfg.json"),
-            ],
-            check=True,
-            capture_output=True,
-            timeout=300,
-            cwd=tmp,
-        )
-        y = json.loads((Path(tmp) / "out.json").read_text())
+        },
+    )
     ks = stiffness_ratio * kn
     dz = SHEAR_POSITIONS[1][2] + SHEAR_EDGE - SHEAR_POSITIONS[0][2]
     out = {
