@@ -131,15 +131,15 @@ def script(cfg) -> str:
     if cfg.get("fix_move") is None:
         lines.append("fix integr all nve/sphere")
     if cfg.get("strain_rate"):
+        remap = "x"
         if cfg.get("affine_velocity"):
             lz = cfg["box_z"]
             lines.append(
                 f"velocity all ramp vz 0.0 {_g(-cfg['strain_rate'] * lz)} z 0.0 {_g(lz)} "
                 "sum yes units box"
             )
-            lines.append(f"fix strain all deform 1 z erate {_g(-cfg['strain_rate'])} remap v")
-        else:
-            lines.append(f"fix strain all deform 1 z erate {_g(-cfg['strain_rate'])} remap x")
+            remap = "v"
+        lines.append(f"fix strain all deform 1 z erate {_g(-cfg['strain_rate'])} remap {remap}")
     if cfg.get("fix_move") is not None:
         lines += [
             "group mover id 2",
