@@ -6,6 +6,7 @@
 
 #include <cstring>
 #include <stdexcept>
+#include <type_traits>
 
 #include "exports.hpp"
 #include "wetdem/capillary/table.hpp"
@@ -346,6 +347,26 @@ void export_scene(py::module_& m) {
       .def("wall_stress", &Scene::wall_stress)
       .def("volume", &Scene::volume)
       .def("critical_timestep", &Scene::critical_timestep)
+      .def("contact_springs",
+           [](const Scene& s) {
+             const Scene::Springs sp = s.contact_springs();
+             auto vec = [](const auto& v) {
+               using T = typename std::decay_t<decltype(v)>::value_type;
+               py::array_t<T> a(static_cast<py::ssize_t>(v.size()));
+               if (!v.empty()) std::memcpy(a.mutable_data(), v.data(), v.size() * sizeof(T));
+               return a;
+             };
+             py::dict d;
+             d["kn"] = vec(sp.kn);
+             d["kt"] = vec(sp.kt);
+             d["arm_i"] = vec(sp.arm_a);
+             d["arm_j"] = vec(sp.arm_b);
+             d["wall_particle"] = vec(sp.wall_particle);
+             d["wall"] = vec(sp.wall);
+             d["wall_kn"] = vec(sp.wall_kn);
+             d["dt_damped"] = sp.dt_damped;
+             return d;
+           })
       .def("first_coincident", &Scene::first_coincident, py::arg("fraction"))
       .def("unbalanced_force_ratio", &Scene::unbalanced_force_ratio)
       .def("resultant_forces",

@@ -1303,6 +1303,43 @@ double Scene::critical_timestep() const {
   return std::min(dtc, g.dt_damped);
 }
 
+template <class Law>
+Scene::Springs Scene::springs(const Law& law) const {
+  // The stiffnesses and arms of the force loop (contact::evaluate: arms r - overlap / 2), at the
+  // current positions: what the contacts would stiffen to if evaluated now.
+  Springs s;
+  const size_t np = static_cast<size_t>(pairs.size());
+  s.kn.assign(np, 0.0), s.kt.assign(np, 0.0), s.arm_a.assign(np, 0.0), s.arm_b.assign(np, 0.0);
+  for (Index k = 0; k < pairs.size(); ++k) {
+    const Index a = pairs.a[k], b = pairs.b[k];
+    const double ra = p.radius[a], rb = p.radius[b];
+    const double ov = ra + rb - branch(k).norm();
+    if (ov <= 0) continue;
+    s.kn[k] = law.kn_at(ov, ra, rb);
+    s.kt[k] = law.kt(ov, ra, rb);
+    s.arm_a[k] = ra - 0.5 * ov;
+    s.arm_b[k] = rb - 0.5 * ov;
+  }
+  if (!periodic) {
+    for (Index k = 0; k < wall_contacts.size(); ++k) {
+      const Index i = wall_contacts.particle[k];
+      const int wall = wall_contacts.wall[k], ax = wall / 2;
+      const double xi = p.pos[3 * i + ax];
+      const double dist = (wall % 2 == 0) ? xi - walls.lo[ax] : walls.hi[ax] - xi;
+      const double ov = p.radius[i] - dist;
+      s.wall_particle.push_back(i);
+      s.wall.push_back(wall);
+      s.wall_kn.push_back(ov > 0 ? law.kn_at(ov, p.radius[i], kWallRadius) : 0.0);
+    }
+  }
+  s.dt_damped = gershgorin(law).dt_damped;
+  return s;
+}
+
+Scene::Springs Scene::contact_springs() const {
+  return model == ContactModel::kLinear ? springs(linear) : springs(hertz);
+}
+
 std::tuple<Index, Index, double> Scene::first_coincident(double fraction) const {
   Index bi = -1, bj = -1;
   double bd = 0.0;

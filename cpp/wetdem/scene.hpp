@@ -110,6 +110,19 @@ class Scene {
     return d;
   }  // kinetic and elastic parts filled in from the state
   double critical_timestep() const;  // Gershgorin bound from the current contacts (inf if none)
+  // The linearised contact springs of the current state, for an exact (spectral) stability
+  // limit assembled outside the kernel: per pair slot (P,) the normal and tangential
+  // stiffness at its overlap and the two arms to the contact point (all 0 where apart); per
+  // sphere-wall contact its particle, wall and normal stiffness (0 where apart); and the
+  // Gershgorin limit of the dashpot-damped rows (inf without a dashpot).
+  struct Springs {
+    std::vector<double> kn, kt, arm_a, arm_b;
+    std::vector<Index> wall_particle;
+    std::vector<int> wall;
+    std::vector<double> wall_kn;
+    double dt_damped = std::numeric_limits<double>::infinity();
+  };
+  Springs contact_springs() const;
   std::vector<double> resultant_forces() const;  // (N,3) undamped resultant on each particle
   double unbalanced_force_ratio() const;
   void rebuild();  // force a neighbour rebuild (after editing the state)
@@ -162,6 +175,8 @@ class Scene {
   };
   template <class Law>
   Gershgorin gershgorin(const Law& law) const;
+  template <class Law>
+  Springs springs(const Law& law) const;
   // finish: sum pair slots, damp, second half kick (kick: fraction of dt); start: first half
   // kick and drift of the next step (updates max_disp2_, the cell or walls, error)
   void particle_pass(bool finish, double kick, bool start);
