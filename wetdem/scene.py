@@ -1104,8 +1104,21 @@ class Scene:
         )
         return e
 
-    def critical_timestep(self) -> float:
-        """Stability bound [s] of the current contact network (Gershgorin; inf if no contact)."""
+    def critical_timestep(self, method: str = "gershgorin") -> float:
+        """Stability limit [s] of the leapfrog on the current contact network (inf if no
+        contact).
+
+        ``method="gershgorin"`` (default): the bound that ``check_stability`` applies at every
+        neighbour rebuild, from Gershgorin's circles of the mass-scaled contact stiffness; one
+        pass over the pairs. ``method="spectral"``: the limit itself, ``2 / w`` with ``w`` the
+        network's highest angular frequency (:func:`wetdem.stability.spectral_timestep`;
+        seconds at 10 000 spheres). It is never below the bound; on the benchmark's dense
+        10 000-sphere packing it is about 1.8 times it (benchmarks/RESULTS.md, stop 24)."""
+        method = v.choice("method", method, ("gershgorin", "spectral"))
+        if method == "spectral":
+            from .stability import spectral_timestep
+
+            return spectral_timestep(self)
         return float(self._core.critical_timestep())
 
     def unbalanced_force_ratio(self) -> float:

@@ -1,0 +1,122 @@
+"""The leapfrog's stability limit on the current contact network, exactly.
+
+:meth:`Scene.critical_timestep` is a bound: Gershgorin's circles of the mass-scaled stiffness,
+formed in one pass over the pairs and checked at every neighbour rebuild (``check_stability``).
+It is safe and cheap, and pessimistic by how much a sphere's contacts share its motion. This
+module gives the limit itself: the highest angular frequency ``w`` of the linearised network
+(the largest eigenvalue of ``M^-1/2 K M^-1/2``, by Lanczos iteration), and the leapfrog's limit
+``2 / w``. Use it to see how much margin the bound leaves on a scene, not inside a run loop: it
+costs seconds at 10 000 spheres where the bound costs a millisecond.
+
+What ``K`` holds: every contact's normal spring (stiffness at its current overlap) and
+tangential spring, acting on the relative motion of the contact point, with the arms of the
+force loop (``r - overlap / 2``) and the spheres' rotations where the scene integrates them;
+and the sphere-wall contacts' normal springs (walls are frictionless and move as the boundary
+control says, not as degrees of freedom). Left out, each far smaller than the springs
+(stated, not measured per scene): the bridges' stiffness ``dF/dgap`` (a softening one:
+``|dF/dgap| ~ 2 pi gamma R / (0.1 R) ~ 5 N/m`` against contact springs ``~ 1e5 N/m`` in the
+benchmark scenes), the geometric stiffness of the forces' turning normals (``f / |d|``), and
+sliding contacts (counted as sticking: the stiffer case). With dashpots the limit is the lower
+of ``2 / w`` and the Gershgorin limit of the damped normal modes, which the kernel reports.
+
+Cundall's local damping is not a linear term and is not in ``K`` either; the benchmark's
+probe (``benchmarks/bench_kernel.py --probe-dt``) shows how runs degrade past the limit.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["stiffness_matrix", "spectral_timestep"]
+
+
+def _cross_matrix(v):
+    """(C, 3, 3) matrices S with S @ x = v x x for rows v of (C, 3)."""
+    s = np.zeros(v.shape[:1] + (3, 3))
+    s[:, 0, 1], s[:, 0, 2] = -v[:, 2], v[:, 1]
+    s[:, 1, 0], s[:, 1, 2] = v[:, 2], -v[:, 0]
+    s[:, 2, 0], s[:, 2, 1] = -v[:, 1], v[:, 0]
+    return s
+
+
+def stiffness_matrix(scene):
+    """The linearised contact stiffness of a scene's current state and its mass matrix.
+
+    Returns ``(K, mass)``: ``K`` a symmetric ``scipy.sparse`` CSR matrix (D, D) [N/m, N, N m
+    per rad], ``mass`` its (D,) diagonal mass [kg, kg m^2]. The degrees of freedom of sphere
+    ``i`` are its displacement (rows ``6 i`` to ``6 i + 2``) and rotation (``6 i + 3`` to
+    ``6 i + 5``), or only the displacement (``3 i`` to ``3 i + 2``) in a scene without
+    rotations. In a periodic cell the displacements are the spheres' fluctuations (the cell's
+    own motion is the boundary control's). See the module docstring for what ``K`` holds.
+    """
+    from scipy import sparse
+
+    core = scene._core
+    rot = bool(core.rotations)
+    per = 6 if rot else 3
+    n = scene.n
+    sp = core.contact_springs()
+    inter = scene.interactions()
+    live = sp["kn"] > 0
+    i = np.asarray(inter["i"], np.int64)[live]
+    j = np.asarray(inter["j"], np.int64)[live]
+    d = np.asarray(inter["branch"])[live]
+    nrm = d / np.linalg.norm(d, axis=1)[:, None]
+    kn, kt = sp["kn"][live], sp["kt"][live]
+    nn = nrm[:, :, None] * nrm[:, None, :]
+    kc = kn[:, None, None] * nn + kt[:, None, None] * (np.eye(3) - nn)
+    # relative displacement of the contact point (the force loop's v_c, as a displacement):
+    # delta = (u_j - u_i) - theta_j x (arm_j n) - theta_i x (arm_i n) = B x
+    eye = np.broadcast_to(np.eye(3), kc.shape)
+    blocks = [-eye, eye]
+    cols = [per * i[:, None] + np.arange(3), per * j[:, None] + np.arange(3)]
+    if rot:
+        blocks += [_cross_matrix(sp["arm_i"][live][:, None] * nrm)]
+        blocks += [_cross_matrix(sp["arm_j"][live][:, None] * nrm)]
+        cols += [per * i[:, None] + 3 + np.arange(3), per * j[:, None] + 3 + np.arange(3)]
+    b = np.concatenate(blocks, axis=2)  # (C, 3, 3 per)
+    dof = np.concatenate(cols, axis=1)  # (C, 3 per)
+    kb = np.einsum("cji,cjk,ckl->cil", b, kc, b)  # B^T Kc B, (C, 3 per, 3 per)
+    rows = np.broadcast_to(dof[:, :, None], kb.shape).ravel()
+    colx = np.broadcast_to(dof[:, None, :], kb.shape).ravel()
+    vals = kb.ravel()
+    wk = sp["wall_kn"] > 0
+    if np.any(wk):  # a wall's normal spring on the displacement along its axis
+        wp = np.asarray(sp["wall_particle"], np.int64)[wk]
+        ax = np.asarray(sp["wall"], np.int64)[wk] // 2
+        rows = np.concatenate([rows, per * wp + ax])
+        colx = np.concatenate([colx, per * wp + ax])
+        vals = np.concatenate([vals, sp["wall_kn"][wk]])
+    size = per * n
+    k = sparse.coo_matrix((vals, (rows, colx)), shape=(size, size)).tocsr()
+    m = np.asarray(scene.masses, float)
+    r = np.asarray(scene.radii, float)
+    mass = np.empty(size)
+    for q in range(3):
+        mass[q::per] = m
+    if rot:
+        for q in range(3, 6):
+            mass[q::per] = 0.4 * m * r * r  # solid spheres, as the kernel's Particles
+    return k, mass
+
+
+def spectral_timestep(scene, tol: float = 1e-8) -> float:
+    """The leapfrog's stability limit [s] of the scene's current contact network: ``2 / w``,
+    ``w`` the highest angular frequency of the linearised network (Lanczos iteration on
+    ``M^-1/2 K M^-1/2`` to relative tolerance ``tol``), or the Gershgorin limit of the damped
+    normal modes where dashpots make that lower; inf with no contact. Always at least
+    :meth:`Scene.critical_timestep` (the bound)."""
+    from scipy.sparse import diags
+    from scipy.sparse.linalg import eigsh
+
+    k, mass = stiffness_matrix(scene)
+    dt_damped = float(scene._core.contact_springs()["dt_damped"])
+    if k.nnz == 0 or not np.any(k.data):
+        return dt_damped
+    s = diags(1.0 / np.sqrt(mass))
+    a = (s @ k @ s).tocsr()
+    if a.shape[0] <= 12:  # too small for Lanczos: the dense eigenvalues
+        w2 = float(np.linalg.eigvalsh(a.toarray())[-1])
+    else:
+        w2 = float(eigsh(a, k=1, which="LA", tol=tol, return_eigenvectors=False)[0])
+    return min(2.0 / np.sqrt(w2), dt_damped) if w2 > 0 else dt_damped
