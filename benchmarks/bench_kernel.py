@@ -333,25 +333,55 @@ def fingerprint(steps=300, names=("dry10k", "wet10k")):
     return out
 
 
-def solution(steps_measured=None, scene="wet10k"):
+def deviator(sig):
+    """q = sigma_zz - (sigma_xx + sigma_yy) / 2 [Pa] of a stress tensor (compression > 0)."""
+    return float(sig[2, 2] - 0.5 * (sig[0, 0] + sig[1, 1]))
+
+
+def solution(steps_measured=None, scene="wet10k", dt_factor=1.0, of_spectral=None):
     """10 000-sphere wet triaxial to 20 % axial strain at I = 1e-3, 2 threads, via Scene.run
-    (``scene``: another wet scene, for the tests; ``steps_measured``: stop there)."""
+    (``scene``: another wet scene, for the tests; ``steps_measured``: stop there).
+
+    ``dt_factor`` multiplies the scene's default time step (0.8 x the 12-neighbour estimate); the
+    strain rate stays, so the run takes 1 / dt_factor as many steps. Past the Gershgorin bound of
+    the contact network the Scene refuses it (ValueError) or the run stops (SimulationError).
+    The deviator q is recorded at the end of each tenth of the run, to compare time steps along
+    the whole stress path and not at one point.
+
+    ``of_spectral``: instead, this fraction of the exact limit of the start's contact network
+    (``Scene.critical_timestep("spectral")``), with the Gershgorin check off (the step is past
+    that bound). The exact limit is then computed again at each tenth, outside the timed part,
+    to show whether the step stayed below it."""
     s = prepare(scene)
+    limits = []
+    if of_spectral is None:
+        s.timestep = s.timestep * dt_factor
+    else:
+        s._core.check_stability = False
+        s.run(0)
+        dt0 = s.timestep
+        s.timestep = of_spectral * s.critical_timestep("spectral")
+        dt_factor = s.timestep / dt0
     rate = strain_rate(2.0 * float(np.mean(s.radii)))
     total = int(np.ceil(0.2 / rate / s.timestep))
     steps = total if steps_measured is None else min(total, steps_measured)
     # in ten segments (Scene.run in parts gives the same bits as in one call), to see the cost
     # per step grow as the spheres' Z-order decays under strain
     bounds = np.linspace(0, steps, 11).astype(int)
-    seg = []
+    seg, q_tenth, strain_tenth = [], [], []
     with wd.num_threads(2):
         t = time.perf_counter()
         for k in range(10):
             t0 = time.perf_counter()
             s.run(int(bounds[k + 1] - bounds[k]))
             seg.append((time.perf_counter() - t0) / max(1, bounds[k + 1] - bounds[k]))
+            q_tenth.append(deviator(s.stress()))
+            strain_tenth.append(int(bounds[k + 1]) * s.timestep * rate)
+            if of_spectral is not None:
+                t1 = time.perf_counter()
+                limits.append(s.critical_timestep("spectral"))
+                t += time.perf_counter() - t1  # (not timed)
         el = time.perf_counter() - t
-    q = s.stress()
     return {
         "steps_total": total,
         "steps_run": steps,
@@ -359,9 +389,79 @@ def solution(steps_measured=None, scene="wet10k"):
         "us_per_step_by_tenth": [1e6 * x for x in seg],
         "seconds_extrapolated": el * total / steps,
         "axial_strain": steps * s.timestep * rate,
-        "q": float(q[2, 2] - 0.5 * (q[0, 0] + q[1, 1])),
+        "q": q_tenth[-1],
+        "q_by_tenth": q_tenth,
+        "axial_strain_by_tenth": strain_tenth,
         "dt": s.timestep,
+        "dt_factor": dt_factor,
+        "dt_critical_end": float(s.critical_timestep()),
+        "of_spectral": of_spectral,
+        "spectral_by_tenth": limits,
     }
+
+
+def probe_timestep(factors, strain=0.02, scene="wet10k"):
+    """Where the leapfrog fails on the time-to-solution scene: for each multiple of the default
+    time step, run the triaxial to the same axial ``strain`` with the Gershgorin check off, and
+    report whether the run stopped (SimulationError: the kernel's motion checks), the largest
+    sphere speed [m/s], the mean kinetic energy of the spheres' velocities over the run's ten
+    samples [J], the unbalanced force ratio and q at the end. The Gershgorin bound of the
+    network is an upper bound on its stiffest mode, so its limit is a lower bound on the true
+    one; compare each row with the first factor's (1, the default)."""
+    out = []
+    for f in factors:
+        s = prepare(scene, log=lambda *a: None)
+        s._core.check_stability = False  # the probe: past the bound on purpose
+        dt0 = s.timestep
+        bound = float(s.critical_timestep())
+        s._core.dt = dt0 * f
+        rate = strain_rate(2.0 * float(np.mean(s.radii)))
+        steps = int(np.ceil(strain / rate / (dt0 * f)))
+        bounds = np.linspace(0, steps, 11).astype(int)
+        row = {"dt_factor": f, "dt": dt0 * f, "of_bound": dt0 * f / bound, "stopped": None}
+        step0, vmax, ke = s.step, 0.0, []
+        m = np.asarray(s.masses)
+        with wd.num_threads(2):
+            for k in range(10):
+                try:
+                    s.run(int(bounds[k + 1] - bounds[k]))
+                except wd.SimulationError as e:
+                    row["stopped"] = str(e)
+                    break
+                v2 = np.sum(np.asarray(s.velocities) ** 2, axis=1)
+                vmax = max(vmax, float(np.sqrt(v2.max())))
+                ke.append(0.5 * float(m @ v2))
+        row.update(
+            steps=steps,
+            steps_run=s.step - step0,
+            axial_strain=(s.step - step0) * dt0 * f * rate,
+            vmax=vmax,
+            kinetic=float(np.mean(ke)) if ke else float("nan"),
+            unbalanced=float(s.unbalanced_force_ratio()),
+            q=deviator(s.stress()),
+        )
+        out.append(row)
+    return out
+
+
+def compare_solutions(runs):
+    """Lines comparing time-to-solution runs at several time steps, against the first run:
+    speed-up in seconds, and the deviator's differences at the tenths of the run (same strains
+    only where the runs stopped at the same strains: full runs)."""
+    runs = [r for r in runs if "error" not in r]
+    ref = runs[0]
+    lines = []
+    for r in runs:
+        dq = [a - b for a, b in zip(r["q_by_tenth"], ref["q_by_tenth"], strict=True)]
+        rel = max(abs(x) for x in dq) / max(abs(x) for x in ref["q_by_tenth"])
+        lines.append(
+            f"  dt x {r['dt_factor']:g} ({r['dt']:.4g} s, {r['dt'] / r['dt_critical_end']:.2f} of "
+            f"the final network's bound): {r['seconds_extrapolated']:.1f} s, speed-up "
+            f"{ref['seconds_extrapolated'] / r['seconds_extrapolated']:.2f}; q at strain "
+            f"{r['axial_strain']:.3f} {r['q']:.0f} Pa ({100 * (r['q'] / ref['q'] - 1):+.2f} %); "
+            f"largest |dq| over the tenths {100 * rel:.2f} % of the largest q"
+        )
+    return lines
 
 
 def main():
@@ -376,6 +476,15 @@ def main():
     ap.add_argument("--memory", action="store_true", help="peak memory per particle")
     ap.add_argument("--solution", type=int, nargs="?", const=0, default=None,
                     help="time to solution (optionally only N steps, extrapolated)")  # fmt: skip
+    ap.add_argument("--dt-factors", default="1",
+                    help="time to solution at these multiples of the default time step "
+                    "(comma-separated; the first is the reference)")  # fmt: skip
+    ap.add_argument("--of-spectral", default="",
+                    help="then the time to solution at these fractions of the exact limit, "
+                    "Gershgorin check off (comma-separated)")  # fmt: skip
+    ap.add_argument("--probe-dt",
+                    help="run the time-to-solution scene to 2 %% strain at these multiples "
+                    "of the default time step, Gershgorin check off (comma-separated)")  # fmt: skip
     ap.add_argument("--fingerprint", action="store_true", help="state hashes after a fixed run")
     ap.add_argument("--json", help="append the figures to this JSON-lines file")
     a = ap.parse_args()
@@ -385,20 +494,56 @@ def main():
             print(k, v)
         return
     results = []
-    if a.solution is not None:
-        r = solution(a.solution or None)
-        print(
-            f"time to solution: {r['steps_run']} of {r['steps_total']} steps (dt {r['dt']:.3g} s)"
-            f" in {r['seconds']:.1f} s -> {r['seconds_extrapolated']:.1f} s for 20 % "
-            f"(axial strain reached {r['axial_strain']:.3f}, q = {r['q']:.0f} Pa)"
-        )
-        tenth = r["us_per_step_by_tenth"]
-        print(
-            "  per step by tenth of the run [us]: "
-            + " ".join(f"{x:.0f}" for x in tenth)
-            + f"; last / first {tenth[-1] / tenth[0]:.2f}"
-        )
-        results.append({"solution": r})
+    if a.probe_dt:
+        rows = probe_timestep([float(x) for x in a.probe_dt.split(",")])
+        for r in rows:
+            r0 = rows[0]
+            print(
+                f"dt x {r['dt_factor']:g} ({r['of_bound']:.2f} of the start network's Gershgorin "
+                f"bound): {r['steps_run']} of {r['steps']} steps to strain "
+                f"{r['axial_strain']:.4f}; largest speed {r['vmax']:.3g} m/s "
+                f"(x {r['vmax'] / r0['vmax']:.3g}), mean kinetic energy {r['kinetic']:.3g} J "
+                f"(x {r['kinetic'] / r0['kinetic']:.3g}), unbalanced force ratio "
+                f"{r['unbalanced']:.3g}, q = {r['q']:.0f} Pa "
+                f"({100 * (r['q'] / r0['q'] - 1):+.2f} %)"
+                + (f"; stopped: {r['stopped']}" if r["stopped"] else "")
+            )
+        results.append({"probe_dt": rows})
+    elif a.solution is not None:
+        runs = []
+        todo = [(float(x), None) for x in a.dt_factors.split(",")]
+        todo += [(1.0, float(x)) for x in a.of_spectral.split(",") if x]
+        for f, fs in todo:
+            try:
+                r = solution(a.solution or None, dt_factor=f, of_spectral=fs)
+                f = r["dt_factor"]
+            except (ValueError, wd.SimulationError) as e:  # past the stability limit
+                print(f"time to solution, dt x {f:g}: stopped: {e}")
+                results.append({"solution": {"dt_factor": f, "error": str(e)}})
+                continue
+            print(
+                f"time to solution, dt x {f:g}: {r['steps_run']} of {r['steps_total']} steps "
+                f"(dt {r['dt']:.3g} s) in {r['seconds']:.1f} s -> "
+                f"{r['seconds_extrapolated']:.1f} s for 20 % (axial strain reached "
+                f"{r['axial_strain']:.3f}, q = {r['q']:.0f} Pa)"
+            )
+            tenth = r["us_per_step_by_tenth"]
+            print(
+                "  per step by tenth of the run [us]: "
+                + " ".join(f"{x:.0f}" for x in tenth)
+                + f"; last / first {tenth[-1] / tenth[0]:.2f}"
+            )
+            print("  q by tenth [Pa]: " + " ".join(f"{x:.0f}" for x in r["q_by_tenth"]))
+            if fs is not None:
+                print(
+                    f"  {fs:g} of the start's exact limit; dt / exact limit by tenth: "
+                    + " ".join(f"{r['dt'] / x:.2f}" for x in r["spectral_by_tenth"])
+                )
+            runs.append(r)
+            results.append({"solution": r})
+        if len(runs) > 1:
+            print("against the first time step:")
+            print("\n".join(compare_solutions(runs)))
     else:
         names = a.scenes.split(",")
         for name in names:

@@ -90,6 +90,53 @@ def test_time_to_solution_reports_ten_segments():
     rate = bk.strain_rate(2.0 * float(np.mean(s.radii)))
     assert r["axial_strain"] == pytest.approx(40 * s.timestep * rate, rel=1e-12)
     assert math.isfinite(r["q"])
+    # the deviator at each tenth, the last being the final state's
+    assert len(r["q_by_tenth"]) == 10 and r["q_by_tenth"][-1] == r["q"]
+    assert r["axial_strain_by_tenth"][-1] == pytest.approx(r["axial_strain"], rel=1e-12)
+    assert all(np.diff(r["axial_strain_by_tenth"]) > 0)
+
+
+def test_time_to_solution_at_a_larger_time_step():
+    # reference: the same strain rate at dt_factor x the default time step: the strain per step
+    # grows by the factor and the run to 20 % needs 1 / factor as many steps
+    base = bk.solution(steps_measured=20, scene="wet500")
+    r = bk.solution(steps_measured=20, scene="wet500", dt_factor=1.5)
+    assert r["dt"] == pytest.approx(1.5 * base["dt"], rel=1e-12)
+    assert r["axial_strain"] == pytest.approx(1.5 * base["axial_strain"], rel=1e-12)
+    assert r["steps_total"] == pytest.approx(base["steps_total"] / 1.5, abs=1)
+    assert r["dt"] < r["dt_critical_end"]
+    lines = bk.compare_solutions([base, r])
+    assert len(lines) == 2 and "dt x 1.5" in lines[1] and "speed-up" in lines[1]
+
+
+def test_time_to_solution_at_a_fraction_of_the_exact_limit():
+    # reference: Scene.critical_timestep("spectral") at the start (the step is set from it,
+    # the Gershgorin check off) and again at each tenth
+    r = bk.solution(steps_measured=20, scene="wet500", of_spectral=0.9)
+    s = bk.prepare("wet500", log=lambda *a: None)
+    s.run(0)
+    assert r["dt"] == pytest.approx(0.9 * s.critical_timestep("spectral"), rel=1e-9)
+    assert r["dt_factor"] == pytest.approx(r["dt"] / s.timestep, rel=1e-12)
+    assert len(r["spectral_by_tenth"]) == 10
+    assert all(r["dt"] < x for x in r["spectral_by_tenth"])  # 20 steps barely move the limit
+
+
+def test_timestep_probe_reaches_the_same_strain_and_finds_the_failure():
+    # reference: the probe runs each factor to the same strain; far past the exact limit
+    # (about 2.7 x the default step on the benchmark packings) the leapfrog fails
+    rows = bk.probe_timestep([1.0, 1.5, 6.0], strain=2e-4, scene="wet500")
+    for r in rows[:2]:  # below the exact limit: to the strain asked
+        assert r["stopped"] is None and r["steps_run"] == r["steps"]
+        assert r["axial_strain"] == pytest.approx(2e-4, rel=0.05)
+    bad = rows[2]  # stopped by the kernel's motion checks, or heated
+    assert bad["stopped"] is not None or bad["kinetic"] > 10 * rows[0]["kinetic"]
+
+
+def test_time_to_solution_refuses_a_time_step_past_the_network_bound():
+    # reference: Scene.timestep refuses a step past the Gershgorin bound of the contact network
+    # (check_stability); the default step is 0.8 of the 12-neighbour estimate, so 10x is past it
+    with pytest.raises(ValueError, match="stability limit"):
+        bk.solution(steps_measured=10, scene="wet500", dt_factor=10.0)
 
 
 def test_fingerprint_is_the_same_at_one_and_two_threads():
