@@ -414,11 +414,14 @@ def probe_timestep(factors, strain=0.02, scene="wet10k"):
         s._core.check_stability = False  # the probe: past the bound on purpose
         dt0 = s.timestep
         bound = float(s.critical_timestep())
+        s.run(0)
+        exact = float(s.critical_timestep("spectral"))
         s._core.dt = dt0 * f
         rate = strain_rate(2.0 * float(np.mean(s.radii)))
         steps = int(np.ceil(strain / rate / (dt0 * f)))
         bounds = np.linspace(0, steps, 11).astype(int)
         row = {"dt_factor": f, "dt": dt0 * f, "of_bound": dt0 * f / bound, "stopped": None}
+        row["of_exact"] = dt0 * f / exact
         step0, vmax, ke = s.step, 0.0, []
         m = np.asarray(s.masses)
         with wd.num_threads(2):
@@ -500,8 +503,9 @@ def main():
             r0 = rows[0]
             print(
                 f"dt x {r['dt_factor']:g} ({r['of_bound']:.2f} of the start network's Gershgorin "
-                f"bound): {r['steps_run']} of {r['steps']} steps to strain "
-                f"{r['axial_strain']:.4f}; largest speed {r['vmax']:.3g} m/s "
+                f"bound, {r['of_exact']:.2f} of its exact limit): {r['steps_run']} of "
+                f"{r['steps']} steps to strain {r['axial_strain']:.4f}; largest speed "
+                f"{r['vmax']:.3g} m/s "
                 f"(x {r['vmax'] / r0['vmax']:.3g}), mean kinetic energy {r['kinetic']:.3g} J "
                 f"(x {r['kinetic'] / r0['kinetic']:.3g}), unbalanced force ratio "
                 f"{r['unbalanced']:.3g}, q = {r['q']:.0f} Pa "

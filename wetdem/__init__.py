@@ -7,7 +7,7 @@ stresses and strains compression positive.
 
 from importlib.metadata import PackageNotFoundError, version
 
-from . import _core, analysis, capillary, history, io, packing, paths, psd, studies
+from . import _core, analysis, capillary, history, io, packing, paths, psd, stability, studies
 from .domain import PeriodicCell, WallBox
 from .errors import SimulationError
 from .history import History
@@ -45,5 +45,6 @@ __all__ = [
     "packing",
     "paths",
     "psd",
+    "stability",
     "studies",
 ]

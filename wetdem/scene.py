@@ -296,7 +296,11 @@ class Scene:
     track_energy : bool
         Account boundary work and dissipation for :meth:`energy` (tiny cost).
     check_stability : bool
-        Stop a run whose time step exceeds the stability bound of the current contacts.
+        Stop a run whose time step exceeds the stability bound of the current contacts
+        (Gershgorin's, checked at each neighbour rebuild; see :meth:`critical_timestep`). Off,
+        nothing checks the step: past the exact limit (``critical_timestep("spectral")``) a
+        damped packing does not blow up but heats, and its stresses are wrong without any
+        error (benchmarks/RESULTS.md, stop 24: q 2.6 % low at 1.12x the limit, 28 % at 1.27x).
     """
 
     def __init__(
