@@ -358,7 +358,6 @@ def solution(steps_measured=None, scene="wet10k", dt_factor=1.0, of_spectral=Non
         s.timestep = s.timestep * dt_factor
     else:
         s._core.check_stability = False
-        s.run(0)
         dt0 = s.timestep
         s.timestep = of_spectral * s.critical_timestep("spectral")
         dt_factor = s.timestep / dt0
@@ -414,7 +413,6 @@ def probe_timestep(factors, strain=0.02, scene="wet10k"):
         s._core.check_stability = False  # the probe: past the bound on purpose
         dt0 = s.timestep
         bound = float(s.critical_timestep())
-        s.run(0)
         exact = float(s.critical_timestep("spectral"))
         s._core.dt = dt0 * f
         rate = strain_rate(2.0 * float(np.mean(s.radii)))
