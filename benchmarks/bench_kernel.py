@@ -349,15 +349,16 @@ def solution(steps_measured=None, scene="wet10k", dt_factor=1.0, of_spectral=Non
     the whole stress path and not at one point.
 
     ``of_spectral``: instead, this fraction of the exact limit of the start's contact network
-    (``Scene.critical_timestep("spectral")``), with the Gershgorin check off (the step is past
-    that bound). The exact limit is then computed again at each tenth, outside the timed part,
-    to show whether the step stayed below it."""
+    (``Scene.critical_timestep("spectral")``), under ``check_stability="spectral"`` (the step
+    is past the Gershgorin bound): Scene.run checks the exact limit before each of its calls
+    here (ten), and that is timed. The limit is computed once more at each tenth, outside the
+    timed part, to record how close the step came to it."""
     s = prepare(scene)
     limits = []
     if of_spectral is None:
         s.timestep = s.timestep * dt_factor
     else:
-        s._core.check_stability = False
+        s.check_stability = "spectral"
         dt0 = s.timestep
         s.timestep = of_spectral * s.critical_timestep("spectral")
         dt_factor = s.timestep / dt0
@@ -396,6 +397,7 @@ def solution(steps_measured=None, scene="wet10k", dt_factor=1.0, of_spectral=Non
         "dt_critical_end": float(s.critical_timestep()),
         "of_spectral": of_spectral,
         "spectral_by_tenth": limits,
+        "check_stability": s.check_stability,
     }
 
 
@@ -482,7 +484,7 @@ def main():
                     "(comma-separated; the first is the reference)")  # fmt: skip
     ap.add_argument("--of-spectral", default="",
                     help="then the time to solution at these fractions of the exact limit, "
-                    "Gershgorin check off (comma-separated)")  # fmt: skip
+                    "check_stability='spectral' (comma-separated)")  # fmt: skip
     ap.add_argument("--probe-dt",
                     help="run the time-to-solution scene to 2 %% strain at these multiples "
                     "of the default time step, Gershgorin check off (comma-separated)")  # fmt: skip

@@ -83,6 +83,7 @@ def test_time_to_solution_reports_ten_segments():
     # reference: solution() runs steps_measured steps in ten segments at the scene's strain rate
     r = bk.solution(steps_measured=40, scene="wet500")
     assert r["steps_run"] == 40 and r["steps_total"] > 40
+    assert r["check_stability"] == "gershgorin"
     tenth = r["us_per_step_by_tenth"]
     assert len(tenth) == 10 and all(t > 0 for t in tenth)
     assert r["seconds_extrapolated"] == pytest.approx(r["seconds"] * r["steps_total"] / 40)
@@ -117,7 +118,7 @@ def test_time_to_solution_at_a_fraction_of_the_exact_limit():
     s.run(0)
     assert r["dt"] == pytest.approx(0.9 * s.critical_timestep("spectral"), rel=1e-9)
     assert r["dt_factor"] == pytest.approx(r["dt"] / s.timestep, rel=1e-12)
-    assert len(r["spectral_by_tenth"]) == 10
+    assert len(r["spectral_by_tenth"]) == 10 and r["check_stability"] == "spectral"
     assert all(r["dt"] < x for x in r["spectral_by_tenth"])  # 20 steps barely move the limit
 
 

@@ -184,3 +184,79 @@ def test_the_leapfrog_fails_just_past_the_limit_and_not_before(packed):
     above = _kinetic_after(packed, 1.01, 300)
     assert math.isfinite(below) and below < 10 * far_below
     assert above > 1e4 * below
+
+
+# ------------------------------------------------------ check_stability="spectral"
+def _between_bound_and_limit(base):
+    """A copy of the packing and a step between its Gershgorin bound and its exact limit."""
+    s = copy_of(base, linear(80.0), local_damping=0.2)
+    g, e = s.critical_timestep(), s.critical_timestep("spectral")
+    assert e > 1.2 * g  # the premise: room between the two
+    return s, 0.5 * (g + e), e
+
+
+def test_spectral_mode_accepts_a_step_the_bound_refuses(packed, tmp_path):
+    # reference: the two limits themselves (the tests above): a step between them is refused
+    # by the Gershgorin check and accepted by the exact one, at construction, by the timestep
+    # setter and by the check_stability setter
+    s, dt, _ = _between_bound_and_limit(packed)
+    with pytest.raises(ValueError, match="Gershgorin"):
+        s.timestep = dt
+    with pytest.raises(ValueError, match="Gershgorin"):
+        copy_of(packed, linear(80.0), timestep=dt)
+    a = copy_of(packed, linear(80.0), timestep=dt, check_stability="spectral")
+    assert a.check_stability == "spectral" and a.timestep == dt
+    s.check_stability = "spectral"
+    s.timestep = dt
+    a.run(200, chunk=100)  # two checks, both passed
+    assert a.step == 200
+    with pytest.raises(ValueError, match="Gershgorin"):
+        a.check_stability = True  # refused: the step is past the bound; unchanged
+    assert a.check_stability == "spectral"
+    # a checkpoint keeps the mode
+    b = wd.Scene.load(a.save(tmp_path / "a.npz"))
+    assert b.check_stability == "spectral" and b.timestep == dt
+
+
+def test_spectral_mode_refuses_a_step_past_the_exact_limit(packed):
+    # reference: spectral_timestep: past it, at construction and in the setter (ValueError,
+    # the scene unchanged)
+    s, dt, e = _between_bound_and_limit(packed)
+    with pytest.raises(ValueError, match="exact"):
+        copy_of(packed, linear(80.0), timestep=1.05 * e, check_stability="spectral")
+    s.check_stability = "spectral"
+    with pytest.raises(ValueError, match="exact"):
+        s.timestep = 1.05 * e
+    assert s.timestep < dt
+
+
+def test_spectral_mode_stops_a_run_whose_contacts_stiffened(packed):
+    # reference: spectral_timestep at the start of each chunk. The step is set past the limit
+    # behind the setter's back (as a stiffening network would put it): the run stops before
+    # the chunk, with the reason, and restore_last_good gives the state it stopped at.
+    s, _, e = _between_bound_and_limit(packed)
+    s.check_stability = "spectral"
+    s.run(50, chunk=50)
+    x = np.array(s.positions)
+    s._core.dt = 1.05 * e
+    with pytest.raises(wd.SimulationError, match="exact stability limit"):
+        s.run(100, chunk=50)
+    assert s.step == 50 and np.array_equal(np.array(s.positions), x)
+    assert s.restore_last_good() == 50 and np.array_equal(np.array(s.positions), x)
+
+
+@pytest.mark.parametrize(
+    "value, exc, match",
+    [
+        ("power", ValueError, "check_stability must be one of"),
+        (None, TypeError, "check_stability must be True or False"),
+        (1, TypeError, "check_stability must be True or False"),
+    ],
+)
+def test_check_stability_values_are_validated(packed, value, exc, match):
+    with pytest.raises(exc, match=match):
+        copy_of(packed, check_stability=value)
+    s = copy_of(packed)
+    with pytest.raises(exc, match=match):
+        s.check_stability = value
+    assert s.check_stability == "gershgorin"

@@ -84,6 +84,18 @@ def estimate_timestep(radii, material: Material, coordination: int = 12) -> floa
     return math.pi * rmin * math.sqrt(material.density / g) / (0.1631 * nu + 0.8766)
 
 
+def _stability_mode(value) -> str:
+    """check_stability as one of "gershgorin", "spectral", "off" (True and False accepted)."""
+    if isinstance(value, str):
+        return v.choice("check_stability", value, ("gershgorin", "spectral", "off"))
+    if isinstance(value, (bool, np.bool_)):
+        return "gershgorin" if value else "off"
+    raise TypeError(
+        f"check_stability must be True or False, or one of 'gershgorin', 'spectral', 'off'; "
+        f"got {value!r}"
+    )
+
+
 def _checked_timestep(radii, material, coordination):
     try:
         dt = estimate_timestep(radii, material, coordination)
@@ -295,12 +307,17 @@ class Scene:
         Extra range beyond contact at which pairs are kept as candidates [m] (liquid bridges).
     track_energy : bool
         Account boundary work and dissipation for :meth:`energy` (tiny cost).
-    check_stability : bool
-        Stop a run whose time step exceeds the stability bound of the current contacts
-        (Gershgorin's, checked at each neighbour rebuild; see :meth:`critical_timestep`). Off,
-        nothing checks the step: past the exact limit (``critical_timestep("spectral")``) a
-        damped packing does not blow up but heats, and its stresses are wrong without any
-        error (benchmarks/RESULTS.md, stop 24: q 2.6 % low at 1.12x the limit, 28 % at 1.27x).
+    check_stability : bool or str
+        How the time step is kept stable as the contacts change (see
+        :meth:`critical_timestep`). ``True`` or ``"gershgorin"`` (default): refuse a step past
+        Gershgorin's bound of the current contacts, checked at each neighbour rebuild; safe,
+        and on dense packings 1.5-1.6x below the leapfrog's exact limit. ``"spectral"``: refuse
+        a step past the exact limit, checked at the start of each ``chunk`` of :meth:`run`
+        (one Lanczos solve, 1.7 s at 10 000 spheres); between checks the network may stiffen,
+        so keep a margin (0.8 of the limit: the time to solution in benchmarks/RESULTS.md,
+        stop 24). ``False`` or ``"off"``: nothing checks the step. Past the exact limit a damped
+        packing does not blow up but heats, and its stresses are wrong without any error
+        (stop 24: q 2.6 % low at 1.12x the limit, 28 % at 1.27x).
     """
 
     def __init__(
@@ -319,7 +336,7 @@ class Scene:
         skin: float | None = None,
         interaction_range: float = 0.0,
         track_energy: bool = False,
-        check_stability: bool = True,
+        check_stability: bool | str = True,
     ):
         radii = _real("radii", radii, (-1,))
         n = radii.shape[0]
@@ -342,7 +359,7 @@ class Scene:
             raise TypeError(f"material must be a wetdem.Material, got {type(material).__name__}")
         rotations = v.flag("rotations", rotations)
         track_energy = v.flag("track_energy", track_energy)
-        check_stability = v.flag("check_stability", check_stability)
+        check_stability = _stability_mode(check_stability)
         skin = 0.25 * float(np.median(radii)) if skin is None else v.positive("skin", skin)
         interaction_range = v.positive("interaction_range", interaction_range, allow_zero=True)
         self.material = material
@@ -386,7 +403,8 @@ class Scene:
             core.gravity = _real("gravity", gravity, (3,))
         core.rotations = rotations
         core.track_energy = track_energy
-        core.check_stability = check_stability
+        core.check_stability = check_stability == "gershgorin"
+        self._spectral = check_stability == "spectral"
         core.skin = skin
         core.range = interaction_range
         self._core = core
@@ -412,11 +430,13 @@ class Scene:
         if i >= 0:
             _refuse_coincident(i, j, d)
         current = core.critical_timestep()
-        if check_stability and timestep > current:
+        if check_stability == "gershgorin" and timestep > current:
             raise ValueError(
                 f"timestep {timestep:.4g} s is past the stability limit {current:.4g} s of the "
                 "initial contact network (Gershgorin bound)"
             )
+        if check_stability == "spectral":
+            self._check_exact_limit(timestep, "initial")
         core.dt = timestep
 
     @staticmethod
@@ -490,6 +510,7 @@ class Scene:
             "version": _core.__version__,
             "material": dataclasses.asdict(self.material),
             "water": dataclasses.asdict(self.water) if getattr(self, "water", None) else None,
+            "check_stability": self.check_stability,
         }
         if isinstance(self.domain, PeriodicCell):
             meta["domain"] = {"kind": "periodic", "matrix": self.domain.matrix.tolist()}
@@ -581,6 +602,18 @@ class Scene:
             raise bad(str(e)) from e
         cls._check_checkpoint_meta(self, state, bad)
         self._core = core
+        mode = meta.get("check_stability")
+        if mode is not None:  # (checkpoints before stop 24 have none: the core's flag stands)
+            try:
+                mode = _stability_mode(mode)
+            except ValueError as e:
+                raise bad(f"metadata 'check_stability': {e}") from e
+            if (mode == "gershgorin") != bool(core.check_stability):
+                raise bad(
+                    f"metadata check_stability is {mode!r} but the checkpoint's flag is "
+                    f"{bool(core.check_stability)}"
+                )
+        self._spectral = mode == "spectral"
         return self
 
     @staticmethod
@@ -773,6 +806,8 @@ class Scene:
             while done < steps:
                 k = min(int(chunk), steps - done)
                 snap = _core.checkpoint_save(self._core) if keep_last_good else None
+                if getattr(self, "_spectral", False):
+                    self._stop_past_exact_limit(chunk, snap)
                 did = self._core.run(k)
                 done += did
                 if bar is not None:
@@ -784,6 +819,22 @@ class Scene:
             if bar is not None:
                 bar.close()
         return self
+
+    def _stop_past_exact_limit(self, chunk, snap) -> None:
+        """check_stability='spectral': before a chunk, SimulationError when the step is past the
+        exact limit of the current contacts (nothing of the chunk run; the state is kept)."""
+        from .stability import spectral_timestep
+
+        limit = spectral_timestep(self)
+        if self.timestep > limit:
+            self._last_good = snap
+            raise SimulationError(
+                f"time step {self.timestep:.4g} s exceeds the exact stability limit {limit:.4g} s "
+                f"of the current contact network (check_stability='spectral', checked every "
+                f"{chunk} steps); set a smaller Scene.timestep (after restore_last_good) or lower "
+                "the load",
+                int(self._core.step_count),
+            )
 
     def restore_last_good(self) -> int:
         """After a SimulationError: put back the state at the start of the failing chunk.
@@ -924,6 +975,8 @@ class Scene:
                     f"timestep {dt:.4g} s is past the stability limit {current:.4g} s of the "
                     "current contact network (Gershgorin bound)"
                 )
+        if getattr(self, "_spectral", False):
+            self._check_exact_limit(dt, "current")
         rate = self._boundary_rate()
         if rate * dt > MAX_STEP_STRAIN:
             raise ValueError(
@@ -935,6 +988,40 @@ class Scene:
             np.array(self.velocities), np.array(self.angular_velocities), np.array(self.radii), dt
         )
         self._core.dt = dt
+
+    @property
+    def check_stability(self) -> str:
+        """How the time step is checked: ``"gershgorin"``, ``"spectral"`` or ``"off"`` (the
+        constructor's ``check_stability``). Settable (also to ``True`` or ``False``); switching
+        to a check checks the current step first (ValueError, unchanged)."""
+        if getattr(self, "_spectral", False):
+            return "spectral"
+        return "gershgorin" if self._core.check_stability else "off"
+
+    @check_stability.setter
+    def check_stability(self, value) -> None:
+        mode = _stability_mode(value)
+        dt = self.timestep
+        if mode == "gershgorin" and dt > float(self._core.critical_timestep()):
+            raise ValueError(
+                f"check_stability: the time step {dt:.4g} s is past the stability limit "
+                f"{self._core.critical_timestep():.4g} s of the current contact network "
+                "(Gershgorin bound); set a smaller Scene.timestep first"
+            )
+        if mode == "spectral":
+            self._check_exact_limit(dt, "current")
+        self._core.check_stability = mode == "gershgorin"
+        self._spectral = mode == "spectral"
+
+    def _check_exact_limit(self, dt, which) -> None:
+        from .stability import spectral_timestep
+
+        limit = spectral_timestep(self)
+        if dt > limit:
+            raise ValueError(
+                f"timestep {dt:.4g} s is past the stability limit {limit:.4g} s of the {which} "
+                "contact network (exact, check_stability='spectral')"
+            )
 
     def _boundary_rate(self) -> float:
         """Largest |strain rate| [1/s] the boundary now moves at (any axis or shear entry)."""
@@ -1116,8 +1203,9 @@ class Scene:
         neighbour rebuild, from Gershgorin's circles of the mass-scaled contact stiffness; one
         pass over the pairs. ``method="spectral"``: the limit itself, ``2 / w`` with ``w`` the
         network's highest angular frequency (:func:`wetdem.stability.spectral_timestep`;
-        seconds at 10 000 spheres). It is never below the bound; on the benchmark's dense
-        10 000-sphere packing it is about 1.8 times it (benchmarks/RESULTS.md, stop 24)."""
+        seconds at 10 000 spheres), which ``check_stability="spectral"`` applies. It is never
+        below the bound; on the benchmark's dense 10 000-sphere packing it is 1.57 times it
+        (benchmarks/RESULTS.md, stop 24)."""
         method = v.choice("method", method, ("gershgorin", "spectral"))
         if method == "spectral":
             from .stability import spectral_timestep

@@ -5,8 +5,9 @@ formed in one pass over the pairs and checked at every neighbour rebuild (``chec
 It is safe and cheap, and pessimistic by how much a sphere's contacts share its motion. This
 module gives the limit itself: the highest angular frequency ``w`` of the linearised network
 (the largest eigenvalue of ``M^-1/2 K M^-1/2``, by Lanczos iteration), and the leapfrog's limit
-``2 / w``. Use it to see how much margin the bound leaves on a scene, not inside a run loop: it
-costs seconds at 10 000 spheres where the bound costs a millisecond.
+``2 / w``. It costs seconds at 10 000 spheres where the bound costs a millisecond, so
+``Scene(check_stability="spectral")`` checks it once per chunk of :meth:`Scene.run`, not at
+every rebuild as the bound is.
 
 What ``K`` holds: every contact's normal spring (stiffness at its current overlap) and
 tangential spring, acting on the relative motion of the contact point, with the arms of the
