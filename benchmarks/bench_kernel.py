@@ -350,9 +350,9 @@ def solution(steps_measured=None, scene="wet10k", dt_factor=1.0, of_spectral=Non
 
     ``of_spectral``: instead, this fraction of the exact limit of the start's contact network
     (``Scene.critical_timestep("spectral")``), under ``check_stability="spectral"`` (the step
-    is past the Gershgorin bound): Scene.run checks the exact limit before each of its calls
-    here (ten), and that is timed. The limit is computed once more at each tenth, outside the
-    timed part, to record how close the step came to it."""
+    is past the Gershgorin bound): Scene.run checks the exact limit every 10 000 steps
+    (``Scene.spectral_check_every``), and that is timed. The limit is computed once more at
+    each tenth, outside the timed part, to record how close the step came to it."""
     s = prepare(scene)
     limits = []
     if of_spectral is None:

@@ -208,8 +208,9 @@ def test_spectral_mode_accepts_a_step_the_bound_refuses(packed, tmp_path):
     assert a.check_stability == "spectral" and a.timestep == dt
     s.check_stability = "spectral"
     s.timestep = dt
-    a.run(200, chunk=100)  # two checks, both passed
-    assert a.step == 200
+    a.spectral_check_every = 100
+    a.run(250, chunk=1000)  # checks at steps 100 and 200, both passed
+    assert a.step == 250 and a.spectral_check_every == 100
     with pytest.raises(ValueError, match="Gershgorin"):
         a.check_stability = True  # refused: the step is past the bound; unchanged
     assert a.check_stability == "spectral"
@@ -230,19 +231,34 @@ def test_spectral_mode_refuses_a_step_past_the_exact_limit(packed):
     assert s.timestep < dt
 
 
-def test_spectral_mode_stops_a_run_whose_contacts_stiffened(packed):
+def test_spectral_mode_stops_a_run_whose_contacts_stiffened(packed, monkeypatch):
     # reference: spectral_timestep at the start of each chunk. The step is set past the limit
     # behind the setter's back (as a stiffening network would put it): the run stops before
     # the chunk, with the reason, and restore_last_good gives the state it stopped at.
     s, _, e = _between_bound_and_limit(packed)
     s.check_stability = "spectral"
-    s.run(50, chunk=50)
-    x = np.array(s.positions)
+    s.spectral_check_every = 50
+    calls = []
+    exact = wd.stability.spectral_timestep
+    monkeypatch.setattr(wd.stability, "spectral_timestep", lambda sc: calls.append(1) or exact(sc))
+    s.run(30)
+    s.run(20)  # the steps are counted across run calls: no check due yet
+    assert calls == []
     s._core.dt = 1.05 * e
+    x = np.array(s.positions)
     with pytest.raises(wd.SimulationError, match="exact stability limit"):
-        s.run(100, chunk=50)
+        s.run(100)
+    assert calls == [1]
     assert s.step == 50 and np.array_equal(np.array(s.positions), x)
     assert s.restore_last_good() == 50 and np.array_equal(np.array(s.positions), x)
+
+
+@pytest.mark.parametrize("value", [0, -1, 1.5, "10", None])
+def test_spectral_check_every_is_validated(packed, value):
+    s = copy_of(packed)
+    with pytest.raises((TypeError, ValueError), match="spectral_check_every"):
+        s.spectral_check_every = value
+    assert s.spectral_check_every == 10_000
 
 
 @pytest.mark.parametrize(

@@ -312,12 +312,13 @@ class Scene:
         :meth:`critical_timestep`). ``True`` or ``"gershgorin"`` (default): refuse a step past
         Gershgorin's bound of the current contacts, checked at each neighbour rebuild; safe,
         and on dense packings 1.5-1.6x below the leapfrog's exact limit. ``"spectral"``: refuse
-        a step past the exact limit, checked at the start of each ``chunk`` of :meth:`run`
-        (one Lanczos solve, 1.7 s at 10 000 spheres); between checks the network may stiffen,
-        so keep a margin (0.8 of the limit: the time to solution in benchmarks/RESULTS.md,
-        stop 24). ``False`` or ``"off"``: nothing checks the step. Past the exact limit a damped
-        packing does not blow up but heats, and its stresses are wrong without any error
-        (stop 24: q 2.6 % low at 1.12x the limit, 28 % at 1.27x).
+        a step past the exact limit, checked every :attr:`spectral_check_every` steps (10 000
+        by default) over any sequence of :meth:`run` calls (one Lanczos solve, 1.7 s at 10 000
+        spheres); between checks the network may stiffen, so keep a margin (0.8 of the limit:
+        the time to solution in benchmarks/RESULTS.md, stop 24). ``False`` or ``"off"``:
+        nothing checks the step. Past the exact limit a damped packing does not blow up but
+        heats, and its stresses are wrong without any error (stop 24: q 2.6 % low at 1.12x the
+        limit, 28 % at 1.27x).
     """
 
     def __init__(
@@ -405,6 +406,7 @@ class Scene:
         core.track_energy = track_energy
         core.check_stability = check_stability == "gershgorin"
         self._spectral = check_stability == "spectral"
+        self._exact_every = self._exact_left = 10_000
         core.skin = skin
         core.range = interaction_range
         self._core = core
@@ -614,6 +616,7 @@ class Scene:
                     f"{bool(core.check_stability)}"
                 )
         self._spectral = mode == "spectral"
+        self._exact_every, self._exact_left = 10_000, 0  # (checked at the first run)
         return self
 
     @staticmethod
@@ -803,12 +806,18 @@ class Scene:
                 self._last_good = snap
                 raise SimulationError(self._core.error, self._core.error_step)
         try:
+            spectral = getattr(self, "_spectral", False)
             while done < steps:
                 k = min(int(chunk), steps - done)
                 snap = _core.checkpoint_save(self._core) if keep_last_good else None
-                if getattr(self, "_spectral", False):
-                    self._stop_past_exact_limit(chunk, snap)
+                if spectral:
+                    if self._exact_left <= 0:
+                        self._stop_past_exact_limit(snap)
+                        self._exact_left = self._exact_every
+                    k = min(k, self._exact_left)
                 did = self._core.run(k)
+                if spectral:
+                    self._exact_left -= did
                 done += did
                 if bar is not None:
                     bar.update(did)
@@ -820,9 +829,9 @@ class Scene:
                 bar.close()
         return self
 
-    def _stop_past_exact_limit(self, chunk, snap) -> None:
-        """check_stability='spectral': before a chunk, SimulationError when the step is past the
-        exact limit of the current contacts (nothing of the chunk run; the state is kept)."""
+    def _stop_past_exact_limit(self, snap) -> None:
+        """check_stability='spectral': before the next steps, SimulationError when the step is
+        past the exact limit of the current contacts (nothing run; the state is kept)."""
         from .stability import spectral_timestep
 
         limit = spectral_timestep(self)
@@ -831,8 +840,8 @@ class Scene:
             raise SimulationError(
                 f"time step {self.timestep:.4g} s exceeds the exact stability limit {limit:.4g} s "
                 f"of the current contact network (check_stability='spectral', checked every "
-                f"{chunk} steps); set a smaller Scene.timestep (after restore_last_good) or lower "
-                "the load",
+                f"{self._exact_every} steps); set a smaller Scene.timestep (after "
+                "restore_last_good) or lower the load",
                 int(self._core.step_count),
             )
 
@@ -1013,7 +1022,22 @@ class Scene:
         self._core.check_stability = mode == "gershgorin"
         self._spectral = mode == "spectral"
 
+    @property
+    def spectral_check_every(self) -> int:
+        """Steps between checks of the exact limit under ``check_stability="spectral"``
+        (default 10 000), counted over successive :meth:`run` calls. Settable (an integer
+        >= 1); the next check is then due that many steps on."""
+        return int(self._exact_every)
+
+    @spectral_check_every.setter
+    def spectral_check_every(self, value) -> None:
+        self._exact_every = self._exact_left = v.count(
+            "spectral_check_every", value, minimum=1, maximum=_INDEX_MAX
+        )
+
     def _check_exact_limit(self, dt, which) -> None:
+        """ValueError when dt is past the exact limit (a check just made: the next is due
+        spectral_check_every steps on)."""
         from .stability import spectral_timestep
 
         limit = spectral_timestep(self)
@@ -1022,6 +1046,7 @@ class Scene:
                 f"timestep {dt:.4g} s is past the stability limit {limit:.4g} s of the {which} "
                 "contact network (exact, check_stability='spectral')"
             )
+        self._exact_left = self._exact_every
 
     def _boundary_rate(self) -> float:
         """Largest |strain rate| [1/s] the boundary now moves at (any axis or shear entry)."""
