@@ -102,6 +102,13 @@ def test_lanczos_matches_the_dense_eigenvalues(packed):
     assert spectral_timestep(packed) == pytest.approx(2 / math.sqrt(w2), rel=1e-7)
 
 
+def test_the_same_bits_on_every_call(packed):
+    # reference: design.md's determinism: a run at a fraction of the limit must not depend on
+    # which call computed it (ARPACK's default start vector is random)
+    s = copy_of(packed)
+    assert len({s.critical_timestep("spectral").hex() for _ in range(4)}) == 1
+
+
 def test_stiffness_matrix_is_the_kernels_force_response():
     # reference: the kernel's own forces. From a state with fresh springs, one step of a tiny
     # time step with velocities v and spins w changes the forces and torques by -K (v, w) dt

@@ -106,7 +106,8 @@ def spectral_timestep(scene, tol: float = 1e-8) -> float:
     ``w`` the highest angular frequency of the linearised network (Lanczos iteration on
     ``M^-1/2 K M^-1/2`` to relative tolerance ``tol``), or the Gershgorin limit of the damped
     normal modes where dashpots make that lower; inf with no contact. Always at least
-    :meth:`Scene.critical_timestep` (the bound)."""
+    :meth:`Scene.critical_timestep` (the bound). The same bits on every call for the same
+    state (a seeded start vector)."""
     from scipy.sparse import diags
     from scipy.sparse.linalg import eigsh
 
@@ -119,5 +120,8 @@ def spectral_timestep(scene, tol: float = 1e-8) -> float:
     if a.shape[0] <= 12:  # too small for Lanczos: the dense eigenvalues
         w2 = float(np.linalg.eigvalsh(a.toarray())[-1])
     else:
-        w2 = float(eigsh(a, k=1, which="LA", tol=tol, return_eigenvectors=False)[0])
+        # a seeded start vector: ARPACK's own is random, which moved the limit's last bits
+        # from call to call, and with them every trajectory run at a fraction of it
+        v0 = np.random.default_rng(0).standard_normal(a.shape[0])
+        w2 = float(eigsh(a, k=1, which="LA", tol=tol, v0=v0, return_eigenvectors=False)[0])
     return min(2.0 / np.sqrt(w2), dt_damped) if w2 > 0 else dt_damped
