@@ -1212,10 +1212,7 @@ Energy Scene::energies() const {
     if (!periodic) {
       for (Index k = 0; k < wall_contacts.size(); ++k) {
         const Index i = wall_contacts.particle[k];
-        const int wall = wall_contacts.wall[k], ax = wall / 2;
-        const double xi = p.pos[3 * i + ax];
-        const double dist = (wall % 2 == 0) ? xi - walls.lo[ax] : walls.hi[ax] - xi;
-        const double ov = p.radius[i] - dist;
+        const double ov = wall_overlap(k);
         if (ov > 0) wall_e += law.normal_energy(ov, p.radius[i], kWallRadius);
       }
     }
@@ -1264,10 +1261,7 @@ Scene::Gershgorin Scene::gershgorin(const Law& law) const {
   if (!periodic) {
     for (Index k = 0; k < wall_contacts.size(); ++k) {
       const Index i = wall_contacts.particle[k];
-      const int wall = wall_contacts.wall[k], ax = wall / 2;
-      const double xi = p.pos[3 * i + ax];
-      const double dist = (wall % 2 == 0) ? xi - walls.lo[ax] : walls.hi[ax] - xi;
-      const double ov = p.radius[i] - dist;
+      const double ov = wall_overlap(k);
       if (ov <= 0) continue;
       const double kn = law.kn_at(ov, p.radius[i], kWallRadius);
       w2[i] += kn * p.inv_mass[i];
@@ -1323,12 +1317,9 @@ Scene::Springs Scene::springs(const Law& law) const {
   if (!periodic) {
     for (Index k = 0; k < wall_contacts.size(); ++k) {
       const Index i = wall_contacts.particle[k];
-      const int wall = wall_contacts.wall[k], ax = wall / 2;
-      const double xi = p.pos[3 * i + ax];
-      const double dist = (wall % 2 == 0) ? xi - walls.lo[ax] : walls.hi[ax] - xi;
-      const double ov = p.radius[i] - dist;
+      const double ov = wall_overlap(k);
       s.wall_particle.push_back(i);
-      s.wall.push_back(wall);
+      s.wall.push_back(wall_contacts.wall[k]);
       s.wall_kn.push_back(ov > 0 ? law.kn_at(ov, p.radius[i], kWallRadius) : 0.0);
     }
   }

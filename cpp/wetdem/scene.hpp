@@ -161,6 +161,14 @@ class Scene {
   // (stress control with a dashpot only; else zero): the servo's viscous response
   Mat3 viscous_modulus_ = Mat3::Zero();
 
+  // Overlap [m] of sphere-wall contact k with its wall (> 0: touching).
+  double wall_overlap(Index k) const {
+    const Index i = wall_contacts.particle[k];
+    const int wall = wall_contacts.wall[k], ax = wall / 2;
+    const double xi = p.pos[3 * i + ax];
+    const double dist = (wall % 2 == 0) ? xi - walls.lo[ax] : walls.hi[ax] - xi;
+    return p.radius[i] - dist;
+  }
   bool needs_rebuild() const;
   void compute_forces();
   template <class Law, class Cap>
