@@ -832,10 +832,8 @@ class Scene:
     def _stop_past_exact_limit(self, snap) -> None:
         """check_stability='spectral': before the next steps, SimulationError when the step is
         past the exact limit of the current contacts (nothing run; the state is kept)."""
-        from .stability import spectral_timestep
-
-        limit = spectral_timestep(self)
-        if self.timestep > limit:
+        limit = self._exact_limit_if_past(self.timestep)
+        if limit is not None:
             self._last_good = snap
             raise SimulationError(
                 f"time step {self.timestep:.4g} s exceeds the exact stability limit {limit:.4g} s "
@@ -1035,13 +1033,18 @@ class Scene:
             "spectral_check_every", value, minimum=1, maximum=_INDEX_MAX
         )
 
-    def _check_exact_limit(self, dt, which) -> None:
-        """ValueError when dt is past the exact limit (a check just made: the next is due
-        spectral_check_every steps on)."""
+    def _exact_limit_if_past(self, dt):
+        """The exact stability limit [s] of the current contacts when dt is past it, else None."""
         from .stability import spectral_timestep
 
         limit = spectral_timestep(self)
-        if dt > limit:
+        return limit if dt > limit else None
+
+    def _check_exact_limit(self, dt, which) -> None:
+        """ValueError when dt is past the exact limit (a check just made: the next is due
+        spectral_check_every steps on)."""
+        limit = self._exact_limit_if_past(dt)
+        if limit is not None:
             raise ValueError(
                 f"timestep {dt:.4g} s is past the stability limit {limit:.4g} s of the {which} "
                 "contact network (exact, check_stability='spectral')"

@@ -50,13 +50,16 @@ def stiffness_matrix(scene):
     rotations. In a periodic cell the displacements are the spheres' fluctuations (the cell's
     own motion is the boundary control's). See the module docstring for what ``K`` holds.
     """
+    return _assemble(scene, scene._core.contact_springs())
+
+
+def _assemble(scene, sp):
+    """stiffness_matrix() from the kernel's springs ``sp`` (``Scene::contact_springs``)."""
     from scipy import sparse
 
-    core = scene._core
-    rot = bool(core.rotations)
+    rot = bool(scene._core.rotations)
     per = 6 if rot else 3
     n = scene.n
-    sp = core.contact_springs()
     inter = scene.interactions()
     live = sp["kn"] > 0
     i = np.asarray(inter["i"], np.int64)[live]
@@ -111,8 +114,9 @@ def spectral_timestep(scene, tol: float = 1e-8) -> float:
     from scipy.sparse import diags
     from scipy.sparse.linalg import eigsh
 
-    k, mass = stiffness_matrix(scene)
-    dt_damped = float(scene._core.contact_springs()["dt_damped"])
+    sp = scene._core.contact_springs()
+    k, mass = _assemble(scene, sp)
+    dt_damped = float(sp["dt_damped"])
     if k.nnz == 0 or not np.any(k.data):
         return dt_damped
     s = diags(1.0 / np.sqrt(mass))
