@@ -165,6 +165,31 @@ def test_never_below_the_gershgorin_bound(small_packing, law, rotations):
         assert np.any(s._core.contact_springs()["wall_kn"] > 0)  # walls touched: in K
 
 
+@pytest.mark.parametrize("law", ["linear", "hertz"])
+@pytest.mark.parametrize("rotations", [True, False])
+def test_matrix_free_operator_is_the_assembled_matrix(small_packing, law, rotations):
+    # reference: stiffness_matrix(), K assembled entry by entry. spectral_timestep applies
+    # M^-1/2 K M^-1/2 without forming K (_Network.apply); on every unit vector and on random
+    # ones the two agree to rounding (1e-12 of the largest entry), walls and rotations included
+    from wetdem.stability import _Network
+
+    mat = linear() if law == "linear" else hertz()
+    s = copy_of(small_packing, mat, rotations=rotations)
+    s.run(0)
+    k, mass = stiffness_matrix(s)
+    a = k.toarray() / np.sqrt(np.outer(mass, mass))
+    net = _Network(s, s._core.contact_springs())
+    assert net.size == a.shape[0] and not net.empty()
+    op = np.column_stack([net.apply(e) for e in np.eye(net.size)])
+    scale = np.abs(a).max()
+    assert np.abs(op - a).max() <= 1e-12 * scale
+    x = np.random.default_rng(2).standard_normal((3, net.size))
+    for v in x:
+        assert np.abs(net.apply(v) - a @ v).max() <= 1e-12 * scale * np.abs(v).sum()
+    if not small_packing.periodic:
+        assert net.wall_kn.size > 0  # the wall springs are in both
+
+
 def _kinetic_after(base, dt_factor, steps):
     s = copy_of(base, linear(80.0), local_damping=0.0, check_stability=False)
     s.run(0)

@@ -313,12 +313,12 @@ class Scene:
         Gershgorin's bound of the current contacts, checked at each neighbour rebuild; safe,
         and on dense packings 1.5-1.6x below the leapfrog's exact limit. ``"spectral"``: refuse
         a step past the exact limit, checked every :attr:`spectral_check_every` steps (10 000
-        by default) over any sequence of :meth:`run` calls (one Lanczos solve, 1.7 s at 10 000
-        spheres); between checks the network may stiffen, so keep a margin (0.8 of the limit:
-        the time to solution in benchmarks/RESULTS.md, stop 24). ``False`` or ``"off"``:
-        nothing checks the step. Past the exact limit a damped packing does not blow up but
-        heats, and its stresses are wrong without any error (stop 24: q 2.6 % low at 1.12x the
-        limit, 28 % at 1.27x).
+        by default) over any sequence of :meth:`run` calls (one Lanczos solve: 0.5 s at 10 000
+        wet spheres, 22-29 s and 0.2 GB at 100 000); between checks the network may stiffen,
+        so keep a margin (0.8 of the limit: the time to solution in benchmarks/RESULTS.md,
+        stop 24). ``False`` or ``"off"``: nothing checks the step. Past the exact limit a
+        damped packing does not blow up but heats, and its stresses are wrong without any
+        error (stop 24: q 2.6 % low at 1.12x the limit, 28 % at 1.27x).
     """
 
     def __init__(
@@ -1231,7 +1231,7 @@ class Scene:
         neighbour rebuild, from Gershgorin's circles of the mass-scaled contact stiffness; one
         pass over the pairs. ``method="spectral"``: the limit itself, ``2 / w`` with ``w`` the
         network's highest angular frequency (:func:`wetdem.stability.spectral_timestep`;
-        seconds at 10 000 spheres), which ``check_stability="spectral"`` applies. It is never
+        0.5 s at 10 000 spheres), which ``check_stability="spectral"`` applies. It is never
         below the bound; on the benchmark's dense 10 000-sphere packing it is 1.57 times it
         (benchmarks/RESULTS.md, stop 24)."""
         method = v.choice("method", method, ("gershgorin", "spectral"))

@@ -5,9 +5,10 @@ formed in one pass over the pairs and checked at every neighbour rebuild (``chec
 It is safe and cheap, and pessimistic by how much a sphere's contacts share its motion. This
 module gives the limit itself: the highest angular frequency ``w`` of the linearised network
 (the largest eigenvalue of ``M^-1/2 K M^-1/2``, by Lanczos iteration), and the leapfrog's limit
-``2 / w``. It costs seconds at 10 000 spheres where the bound costs a millisecond, so
-``Scene(check_stability="spectral")`` checks it once per chunk of :meth:`Scene.run`, not at
-every rebuild as the bound is.
+``2 / w``. It costs 0.5 s at 10 000 spheres where the bound costs a millisecond, so
+``Scene(check_stability="spectral")`` checks it every ``Scene.spectral_check_every`` steps,
+not at every rebuild as the bound is. It never forms ``K``: Lanczos needs only ``K x``, which
+the contacts give directly (:func:`stiffness_matrix` forms it, for tests and for users).
 
 What ``K`` holds: every contact's normal spring (stiffness at its current overlap) and
 tangential spring, acting on the relative motion of the contact point, with the arms of the
@@ -104,6 +105,84 @@ def _assemble(scene, sp):
     return k, mass
 
 
+class _Network:
+    """The contacts' springs, and ``M^-1/2 K M^-1/2 x`` from them without forming K: the
+    relative displacements of the contact points ``B x`` (a sparse (3 contacts, D) matrix, 18
+    entries per contact), the spring forces ``Kc B x`` from the contacts' normals and
+    stiffnesses, and their scatter ``B^T f`` to the spheres (with the wall springs). The
+    assembled K holds 144 entries per contact before its duplicates are summed: 2.3 GB peak at
+    100 000 wet spheres, against 0.39 GB for the scene (``benchmarks/RESULTS.md``, stop 25).
+    The same operator as :func:`stiffness_matrix` (tests/test_stability_limit.py compares them),
+    and the same bits on every call (sparse products in a fixed order)."""
+
+    def __init__(self, scene, sp):
+        from scipy import sparse
+
+        rot = bool(scene._core.rotations)
+        per = 6 if rot else 3
+        n = scene.n
+        inter = scene.interactions()
+        live = sp["kn"] > 0
+        i = np.asarray(inter["i"], np.int64)[live]
+        j = np.asarray(inter["j"], np.int64)[live]
+        d = np.asarray(inter["branch"])[live]
+        self.nrm = d / np.linalg.norm(d, axis=1)[:, None]
+        self.kn, self.kt = sp["kn"][live], sp["kt"][live]
+        c = i.size
+        ax = np.arange(3)
+        # B's blocks, as stiffness_matrix: -I on u_i, I on u_j, S(arm n) on each rotation
+        # (S(v) theta = v x theta: row a has -v[a+2] at column a+1 and v[a+1] at column a+2)
+        cols = [per * i[:, None] + ax, per * j[:, None] + ax]
+        vals = [np.full((c, 3), -1.0), np.ones((c, 3))]
+        if rot:
+            a1, a2 = (ax + 1) % 3, (ax + 2) % 3
+            for k, arm in ((i, sp["arm_i"][live]), (j, sp["arm_j"][live])):
+                v = arm[:, None] * self.nrm
+                cols += [per * k[:, None] + 3 + a1, per * k[:, None] + 3 + a2]
+                vals += [-v[:, a2], v[:, a1]]
+        self.size = per * n
+        # every row holds one entry of each block: CSR directly, without a COO copy; B^T as its
+        # CSC view (no copy either: scipy's products take both)
+        per_row = len(vals)
+        idx = np.concatenate(cols, 1).reshape(c, per_row, 3).transpose(0, 2, 1).ravel()
+        self.b = sparse.csr_matrix(
+            (
+                np.concatenate(vals, 1).reshape(c, per_row, 3).transpose(0, 2, 1).ravel(),
+                idx.astype(np.int32 if self.size < 2**31 else np.int64),
+                np.arange(0, 3 * c * per_row + 1, per_row),
+            ),
+            shape=(3 * c, self.size),
+        )
+        self.bt = self.b.T
+        wk = sp["wall_kn"] > 0
+        self.wall_dof = per * np.asarray(sp["wall_particle"], np.int64)[wk] + (
+            np.asarray(sp["wall"], np.int64)[wk] // 2
+        )
+        self.wall_kn = sp["wall_kn"][wk]
+        m = np.asarray(scene.masses, float)
+        mass = np.empty((n, per))
+        mass[:, :3] = m[:, None]
+        if rot:  # solid spheres, as the kernel's Particles
+            mass[:, 3:] = (0.4 * m * np.asarray(scene.radii, float) ** 2)[:, None]
+        self.scale = 1.0 / np.sqrt(mass.ravel())
+
+    def empty(self) -> bool:
+        return not (np.any(self.kn) or np.any(self.kt) or np.any(self.wall_kn))
+
+    def apply(self, x):
+        """``M^-1/2 K M^-1/2 x`` for x of shape (D,)."""
+        z = np.asarray(x, float).ravel() * self.scale
+        delta = (self.b @ z).reshape(-1, 3)
+        dn = np.einsum("cq,cq->c", delta, self.nrm)
+        f = self.kt[:, None] * delta + ((self.kn - self.kt) * dn)[:, None] * self.nrm
+        y = self.bt @ f.ravel()
+        if self.wall_kn.size:
+            y += np.bincount(
+                self.wall_dof, weights=self.wall_kn * z[self.wall_dof], minlength=self.size
+            )
+        return y * self.scale
+
+
 def spectral_timestep(scene, tol: float = 1e-8) -> float:
     """The leapfrog's stability limit [s] of the scene's current contact network: ``2 / w``,
     ``w`` the highest angular frequency of the linearised network (Lanczos iteration on
@@ -111,21 +190,20 @@ def spectral_timestep(scene, tol: float = 1e-8) -> float:
     normal modes where dashpots make that lower; inf with no contact. Always at least
     :meth:`Scene.critical_timestep` (the bound). The same bits on every call for the same
     state (a seeded start vector)."""
-    from scipy.sparse import diags
-    from scipy.sparse.linalg import eigsh
+    from scipy.sparse.linalg import LinearOperator, eigsh
 
     sp = scene._core.contact_springs()
-    k, mass = _assemble(scene, sp)
+    net = _Network(scene, sp)
     dt_damped = float(sp["dt_damped"])
-    if k.nnz == 0 or not np.any(k.data):
+    if net.empty():
         return dt_damped
-    s = diags(1.0 / np.sqrt(mass))
-    a = (s @ k @ s).tocsr()
-    if a.shape[0] <= 12:  # too small for Lanczos: the dense eigenvalues
-        w2 = float(np.linalg.eigvalsh(a.toarray())[-1])
+    if net.size <= 12:  # too small for Lanczos: the dense eigenvalues
+        a = np.column_stack([net.apply(e) for e in np.eye(net.size)])
+        w2 = float(np.linalg.eigvalsh(0.5 * (a + a.T))[-1])
     else:
+        op = LinearOperator((net.size, net.size), matvec=net.apply, dtype=float)
         # a seeded start vector: ARPACK's own is random, which moved the limit's last bits
         # from call to call, and with them every trajectory run at a fraction of it
-        v0 = np.random.default_rng(0).standard_normal(a.shape[0])
-        w2 = float(eigsh(a, k=1, which="LA", tol=tol, v0=v0, return_eigenvectors=False)[0])
+        v0 = np.random.default_rng(0).standard_normal(net.size)
+        w2 = float(eigsh(op, k=1, which="LA", tol=tol, v0=v0, return_eigenvectors=False)[0])
     return min(2.0 / np.sqrt(w2), dt_damped) if w2 > 0 else dt_damped
