@@ -83,3 +83,38 @@ def test_volume_memos_match_the_memo_free_evaluator(packed, tmp_path, law):
     s = strained(packed, tmp_path, wd.Water(law, water_content=0.001))
     n, distant = check_bridges(s, law)
     assert n > 100 and distant > 0
+
+
+@pytest.mark.parametrize(
+    ("law", "path"), [("young_laplace_table", "drying"), ("toroidal", "wetting")]
+)
+def test_suction_bridge_shapes_are_evaluated_when_read(packed, tmp_path, law, path):
+    # reference: wetdem.capillary.evaluate at the suction of the last force evaluation. Under
+    # suction control a bridge's volume and filling angles are outputs, not state: the step
+    # computes the forces and which pairs hold a bridge, and the shapes are evaluated when
+    # interactions(), hydraulic_state() or a checkpoint reads them (Scene::settle_bridge_shapes)
+    s = strained(packed, tmp_path, wd.Water(law, suction=300.0, path=path))
+    first, again = s.interactions(), s.interactions()
+    for key in ("bridge_volume", "filling_angle"):  # a second read evaluates nothing new
+        np.testing.assert_array_equal(first[key], again[key])
+    apart = ~first["bridge"]
+    assert np.all(first["bridge_volume"][apart] == 0) and np.all(first["filling_angle"][apart] == 0)
+    br = first["bridge"]
+    r = s.radii
+    ev = wd.capillary.evaluate(
+        law, r[first["i"][br]], r[first["j"][br]], first["gap"][br], suction=300.0
+    )
+    # hydraulic_state sums the same volumes (one order of summation: to rounding)
+    assert s.hydraulic_state()["liquid_volume"] == pytest.approx(ev["volume"].sum(), rel=1e-12)
+    # a checkpoint holds the shapes: the loaded scene reports them before any step
+    s.save(tmp_path / "wet.npz")
+    loaded = wd.Scene.load(tmp_path / "wet.npz").interactions()
+    np.testing.assert_array_equal(loaded["bridge_volume"], first["bridge_volume"])
+    np.testing.assert_array_equal(loaded["filling_angle"], first["filling_angle"])
+    # a new suction, not yet run: the forces and bridges are still those of 300 Pa, and so are
+    # the shapes read now (they follow the forces, not the pending suction)
+    s.run(10)  # (shapes not yet evaluated for these steps)
+    s.set_suction(900.0)
+    check_bridges(s, law, 300.0)
+    s.run(1)  # now the forces, flags and shapes are 900 Pa's
+    check_bridges(s, law, 900.0)

@@ -1202,7 +1202,12 @@ class Scene:
         Keys: ``i``, ``j`` (P,) indices; ``image`` (P, 3) periodic image of j; ``force`` (P, 3)
         total force on j from i [N]; ``normal_force`` (P,) [N]; ``tangential_force`` (P, 3)
         [N]; ``branch`` (P, 3) centre i to centre j [m]; ``normal`` (P, 3); ``gap`` (P,) surface
-        gap [m] (overlap = -gap); ``in_contact`` (P,) bool.
+        gap [m] (overlap = -gap); ``in_contact`` (P,) bool; ``bridge`` (P,) bool,
+        ``capillary_force`` (P,) [N] (attractive), ``bridge_volume`` (P,) [m^3] and
+        ``filling_angle`` (P, 2) [rad] on i and j (0 without a bridge). Under suction control
+        the volumes and filling angles are not kept by the step (they are outputs there, not
+        state): they are evaluated here, from the positions and the suction of the last force
+        evaluation.
         """
         return self._core.interactions()
 

@@ -44,7 +44,8 @@ void copy_in(std::vector<double>& dst, const py::array_t<double, py::array::c_st
   std::memcpy(dst.data(), src.data(), count * sizeof(double));
 }
 
-py::dict interactions(const Scene& s) {
+py::dict interactions(Scene& s) {
+  s.settle_bridge_shapes();  // (suction control: the volumes and filling angles, evaluated now)
   const Index np = s.pairs.size();
   py::array_t<std::int32_t> a(np), b(np);
   py::array_t<std::int8_t> shift({np, Index(3)});

@@ -130,6 +130,10 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
     if (memo && !kTable) rupture_.resize(3 * n1, std::numeric_limits<double>::quiet_NaN());
     if (slots) table_slots_.resize(n1);
     if (!kTable) memos_.resize(n1);
+    if (by_suction) {  // the step sets the bridges' forces and flags only
+      shapes_stale_ = true;
+      shapes_suction_ = suction;
+    }
   }
 
   // The pairs go through in chunks of kChunk consecutive pairs, stage by stage: geometry and
@@ -255,17 +259,14 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
       }
     };
 
-    // A suction-controlled bridge's outputs (or its absence); returns its force.
+    // A suction-controlled bridge's flag (or its absence); returns its force. Its volume and
+    // filling angles are outputs, evaluated when read (settle_bridge_shapes).
     auto suction_bridge = [&](Index k, const capillary::Bridge& br) WETDEM_INLINE {
       if (br.exists) {
         flags[k] |= kBridge;
-        volume[k] = br.volume;
-        filling[2 * k] = br.filling1;
-        filling[2 * k + 1] = br.filling2;
         return br.force;
       }
       flags[k] &= static_cast<std::uint8_t>(~kBridge);
-      volume[k] = 0.0;
       return 0.0;
     };
     // Stage 3: the bridge of survivor s (wet scenes).
@@ -637,6 +638,38 @@ void Scene::settle_bridge_events() {
     }
   }
   if (grew) update_range();
+}
+
+void Scene::settle_bridge_shapes() {
+  if (!shapes_stale_) return;
+  shapes_stale_ = false;
+  if (!wet.active() || !wet.by_suction() || !pairs.wet) return;
+  const double suction = shapes_suction_;  // the last step's (the flags are its)
+  const Index np = pairs.size();
+  const bool have_memos = memos_.size() == static_cast<size_t>(np);
+  wet.visit([&](const auto& cap) {
+    using Cap = std::decay_t<decltype(cap)>;
+#pragma omp parallel for schedule(static) if (np > kReduceBlock)
+    for (Index k = 0; k < np; ++k) {
+      double vol = 0.0, f1 = 0.0, f2 = 0.0;
+      if (pairs.flags[k] & kBridge) {
+        const double ra = p.radius[pairs.a[k]], rb = p.radius[pairs.b[k]];
+        // (the force loop's gap, to the bit: the same |d| and the same subtractions)
+        const double gap = std::sqrt(branch(k).squaredNorm()) - ra - rb;
+        capillary::Bridge br;
+        if constexpr (std::is_same_v<Cap, capillary::YoungLaplaceTable>)
+          br = cap.eval_dem(ra, rb, gap, suction);  // the slot path's bits (its fields)
+        else if (have_memos)  // the step's own evaluation, when the memo still holds it
+          br = capillary::eval_memo(cap, ra, rb, gap, suction, memos_[static_cast<size_t>(k)]);
+        else
+          br = cap.eval(ra, rb, gap, suction);
+        if (br.exists) vol = br.volume, f1 = br.filling1, f2 = br.filling2;
+      }
+      pairs.volume[k] = vol;
+      pairs.filling[2 * k] = f1;
+      pairs.filling[2 * k + 1] = f2;
+    }
+  });
 }
 
 double Scene::bridge_reach() const {

@@ -135,10 +135,21 @@ class Scene {
   // a wider range forces a rebuild at the next step.
   void update_range();
   double bridge_reach() const;
+  // Under suction control a bridge's volume and filling angles are outputs, not state: the
+  // step computes forces (and which pairs hold a bridge) only, and these are evaluated here,
+  // at the current positions and the suction of the last force evaluation, for every pair
+  // that holds a bridge (0 for the others). Every
+  // reader of pairs.volume / pairs.filling calls it first (the bindings' interactions and
+  // checkpoints); it costs nothing when nothing ran since the last call.
+  void settle_bridge_shapes();
 
  private:
   friend struct SceneCheckpoint;  // the bindings' exact save/load of every field
   bool forces_valid_ = false;
+  // suction control: pairs.volume / filling await settle_bridge_shapes, for the flags that
+  // the last force evaluation set at this suction
+  bool shapes_stale_ = false;
+  double shapes_suction_ = 0.0;
   double eval_dt_ = 0;  // time step of the force evaluation: dt in steps, 0 on re-evaluation
   bool force_rebuild_ = false;
   std::vector<double> pos_at_build_;

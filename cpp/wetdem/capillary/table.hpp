@@ -143,10 +143,12 @@ class YLTableData {
 
 // What the DEM keeps per pair slot for the table law: everything that depends only on the two
 // radii at this table and suction (the (u, r) stencil's rupture gap, and the (u, r)-weighted
-// column of the current eta cell). Keyed by the radii, so a slot that a rebuild hands to
-// another pair of the same radii stays valid; the owner resets all slots when the suction or
-// the law changes. 128 bytes, aligned: two cache lines (144 unaligned bytes always spanned
-// three, and the loop reads every survivor's slot in every step).
+// column of the current eta cell) for the one quantity the step needs, the force. Keyed by the
+// radii, so a slot that a rebuild hands to another pair of the same radii stays valid; the
+// owner resets all slots when the suction or the law changes. A bridge's volume and filling
+// angles are outputs under suction control, not state: the step leaves them out and the owner
+// evaluates them when they are read (eval_dem). 64 bytes, aligned: one cache line. (The slot
+// held all four quantities in 128 bytes before; the wet10k step was 14-17 % slower.)
 struct alignas(64) TableSlot {
   double r1 = std::numeric_limits<double>::quiet_NaN(), r2 = r1;
   // inside the domain, D_rup / L (the rupture distance is drup L); outside, the exact
@@ -154,14 +156,13 @@ struct alignas(64) TableSlot {
   double drup = 0.0;
   std::int32_t k0 = -1;    // eta stencil origin of col (-1: none yet)
   std::int8_t inside = 0;  // (u, r) inside the table's domain
-  std::int8_t touch = 0;   // v is the bridge at g = 0 (a pair in contact: the same every step)
-  float col[4 * 4] = {};   // column<4>() at k0
-  // the last bridge found: force, volume, filling angles (small sphere, large sphere), L units
-  double v[4] = {};
+  std::int8_t touch = 0;   // f is the bridge at g = 0 (a pair in contact: the same every step)
+  float col[4] = {};       // column<1>() at k0: ln f at the 4 eta nodes
+  double f = 0.0;          // the last bridge found: its force, in units of 2 pi gamma L
   // the rupture distance [m] for these radii (the bits that prepare() returned)
   double rupture(double ra, double rb) const { return inside ? drup * (0.5 * (ra + rb)) : drup; }
 };
-static_assert(sizeof(TableSlot) == 128, "a table slot fills two cache lines");
+static_assert(sizeof(TableSlot) == 64, "a table slot fills one cache line");
 
 // The bridges of a chunk of the DEM loop that need the table, evaluated stage by stage
 // (YoungLaplaceTable::eval_dem_begin queues one, eval_dem_finish evaluates all queued).
@@ -182,22 +183,23 @@ struct YoungLaplaceTable {
   const YLTableData* table = nullptr;  // not owned; theta = table->theta()
 
   Bridge eval(double r1, double r2, double gap, double suction) const;
-  // What the DEM loop stores (exists, force, volume, filling angles, rupture): the same bits as
+  // What the DEM reports (exists, force, volume, filling angles, rupture): the same bits as
   // eval() for these fields, without the neck, areas and fabric terms (half the blend, no sin).
   Bridge eval_dem(double r1, double r2, double gap, double suction) const;
-  // The same bits as eval_dem(), reusing what `slot` holds for these radii (on a hit, one
-  // square root, the eta stencil, a 4 x 4 contraction and 4 exponentials), in two parts for a
-  // batch of bridges (the DEM loop's chunk). eval_dem_begin: true when the bridge is
-  // queued in `tb` (after eval_dem_finish(tb, suction), slot_bridge() gives it); false when
-  // `br` is final (apart past the rupture gap, the slot's last bridge again, or outside the
-  // table's domain). At most TableBatch::kMax bridges between finishes.
+  // The same bits as eval_dem() for exists, force and rupture, reusing what `slot` holds for
+  // these radii (on a hit, one square root, the eta stencil, a 4-term contraction and one
+  // exponential), in two parts for a batch of bridges (the DEM loop's chunk). eval_dem_begin: true
+  // when the bridge is queued in `tb` (after eval_dem_finish(tb, suction), slot_bridge() gives it);
+  // false when `br` is final (apart past the rupture gap, the slot's last bridge again, or outside
+  // the table's domain). At most TableBatch::kMax bridges between finishes.
   bool eval_dem_begin(double r1, double r2, double gap, double suction, TableSlot& slot, Bridge& br,
                       TableBatch& tb) const;
   void eval_dem_finish(TableBatch& tb, double suction) const;
-  // The bridge that a slot holds for these radii (its last one, or the one just finished).
+  // The bridge that a slot holds for these radii (its last one, or the one just finished):
+  // exists, force and rupture; the volume and filling angles are eval_dem()'s.
   void slot_bridge(double r1, double r2, const TableSlot& slot, Bridge& br) const {
     br.rupture = slot.rupture(r1, r2);
-    set_bridge(slot.v, 0.5 * (r1 + r2), r1 > r2, br);
+    set_force(slot.f, 0.5 * (r1 + r2), br);
   }
   // Fills slot for these radii (domain, rupture gap; no column yet) and returns the rupture
   // distance [m] (the bits of rupture_distance() inside the domain, which this then is).
@@ -205,6 +207,11 @@ struct YoungLaplaceTable {
   double rupture_distance(double r1, double r2, double suction) const;
 
  private:
+  // A bridge of dimensionless force f (the slot's) at half the radius sum L.
+  void set_force(double f, double L, Bridge& br) const {
+    br.exists = true;
+    br.force = 2.0 * kPi * gamma * L * f;
+  }
   // The bridge from the first four dimensionless values (force, volume, filling angles of the
   // small and the large sphere) at half the radius sum L; swapped: r1 is the larger sphere.
   void set_bridge(const double* v, double L, bool swapped, Bridge& br) const {
@@ -372,7 +379,7 @@ inline bool YoungLaplaceTable::eval_dem_begin(double r1, double r2, double gap, 
   br.rupture = slot.drup * L;
   if (!(g <= slot.drup)) return false;
   if (g == 0.0 && slot.touch) {  // (a contact hits every step)
-    set_bridge(slot.v, L, r1 > r2, br);
+    set_force(slot.f, L, br);
     return false;
   }
   const int i = tb.m++;
@@ -387,7 +394,7 @@ inline void YoungLaplaceTable::eval_dem_finish(TableBatch& tb, double suction) c
   constexpr int kMax = TableBatch::kMax;
   const int m = tb.m;
   int k0[kMax];
-  double we[kMax][4], logs[4 * kMax], v[4 * kMax];
+  double we[kMax][4], logs[kMax], f[kMax];
   for (int i = 0; i < m; ++i) {
     const double eta = std::sqrt(fmax_num(0.0, 1.0 - tb.g[i] / tb.slot[i]->drup));
     table->eta_stencil(eta, k0[i], we[i]);
@@ -400,15 +407,15 @@ inline void YoungLaplaceTable::eval_dem_finish(TableBatch& tb, double suction) c
       int i0, j0;
       double wu[4], wr[4];
       table->ur_stencil(std::log(suction * L / gamma), std::log(rl / rs), i0, j0, wu, wr);
-      table->column<4>(i0, j0, k0[i], wu, wr, slot.col);
+      table->column<1>(i0, j0, k0[i], wu, wr, slot.col);
       slot.k0 = k0[i];
     }
-    YLTableData::contract_logs<4>(slot.col, we[i], &logs[4 * i]);
+    YLTableData::contract_logs<1>(slot.col, we[i], &logs[i]);
   }
-  for (int j = 0; j < 4 * m; ++j) v[j] = exp_poly(logs[j]);
+  for (int i = 0; i < m; ++i) f[i] = exp_poly(logs[i]);
   for (int i = 0; i < m; ++i) {
     TableSlot& slot = *tb.slot[i];
-    for (int q = 0; q < 4; ++q) slot.v[q] = v[4 * i + q];
+    slot.f = f[i];
     slot.touch = tb.g[i] == 0.0;
   }
   tb.m = 0;
