@@ -314,7 +314,7 @@ class Scene:
         and on dense packings 1.5-1.6x below the leapfrog's exact limit. ``"spectral"``: refuse
         a step past the exact limit, checked every :attr:`spectral_check_every` steps (10 000
         by default) over any sequence of :meth:`run` calls (one Lanczos solve: 0.5 s at 10 000
-        wet spheres, 22-29 s and 0.2 GB at 100 000); between checks the network may stiffen,
+        wet spheres, 22-29 s and 0.2 GiB at 100 000); between checks the network may stiffen,
         so keep a margin (0.8 of the limit: the time to solution in benchmarks/RESULTS.md,
         stop 24). ``False`` or ``"off"``: nothing checks the step. Past the exact limit a
         damped packing does not blow up but heats, and its stresses are wrong without any

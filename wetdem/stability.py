@@ -110,8 +110,8 @@ class _Network:
     relative displacements of the contact points ``B x`` (a sparse (3 contacts, D) matrix, 18
     entries per contact), the spring forces ``Kc B x`` from the contacts' normals and
     stiffnesses, and their scatter ``B^T f`` to the spheres (with the wall springs). The
-    assembled K holds 144 entries per contact before its duplicates are summed: 2.3 GB peak at
-    100 000 wet spheres, against 0.39 GB for the scene (``benchmarks/RESULTS.md``, stop 25).
+    assembled K holds 144 entries per contact before its duplicates are summed: 2.2 GiB peak at
+    100 000 wet spheres, against 0.37 GiB for the scene (``benchmarks/RESULTS.md``, stop 25).
     The same operator as :func:`stiffness_matrix` (tests/test_stability_limit.py compares them),
     and the same bits on every call (sparse products in a fixed order)."""
 
