@@ -54,55 +54,65 @@ def stiffness_matrix(scene):
     return _assemble(scene, scene._core.contact_springs())
 
 
+class _Contacts:
+    """The live contacts of a scene as arrays, from the kernel's springs ``sp``
+    (``Scene::contact_springs``): each contact's spheres, unit normal, normal and tangential
+    stiffness and arms; the wall springs' degrees of freedom and stiffnesses; the diagonal
+    mass (D,). The one source of both forms of K (assembled, and applied)."""
+
+    def __init__(self, scene, sp):
+        self.rot = bool(scene._core.rotations)
+        self.per = per = 6 if self.rot else 3
+        self.n = n = scene.n
+        self.size = per * n
+        inter = scene.interactions()
+        live = sp["kn"] > 0
+        self.i = np.asarray(inter["i"], np.int64)[live]
+        self.j = np.asarray(inter["j"], np.int64)[live]
+        d = np.asarray(inter["branch"])[live]
+        self.nrm = d / np.linalg.norm(d, axis=1)[:, None]
+        self.kn, self.kt = sp["kn"][live], sp["kt"][live]
+        self.arm_i, self.arm_j = sp["arm_i"][live], sp["arm_j"][live]
+        wk = sp["wall_kn"] > 0  # a wall's normal spring on the displacement along its axis
+        self.wall_dof = per * np.asarray(sp["wall_particle"], np.int64)[wk] + (
+            np.asarray(sp["wall"], np.int64)[wk] // 2
+        )
+        self.wall_kn = sp["wall_kn"][wk]
+        m = np.asarray(scene.masses, float)
+        mass = np.empty((n, per))
+        mass[:, :3] = m[:, None]
+        if self.rot:  # solid spheres, as the kernel's Particles (to the last bit or two:
+            # kept as the limits in benchmarks/RESULTS.md, stop 25, were computed)
+            mass[:, 3:] = (0.4 * m * np.asarray(scene.radii, float) ** 2)[:, None]
+        self.mass = mass.ravel()
+
+
 def _assemble(scene, sp):
     """stiffness_matrix() from the kernel's springs ``sp`` (``Scene::contact_springs``)."""
     from scipy import sparse
 
-    rot = bool(scene._core.rotations)
-    per = 6 if rot else 3
-    n = scene.n
-    inter = scene.interactions()
-    live = sp["kn"] > 0
-    i = np.asarray(inter["i"], np.int64)[live]
-    j = np.asarray(inter["j"], np.int64)[live]
-    d = np.asarray(inter["branch"])[live]
-    nrm = d / np.linalg.norm(d, axis=1)[:, None]
-    kn, kt = sp["kn"][live], sp["kt"][live]
+    c = _Contacts(scene, sp)
+    per, i, j, nrm = c.per, c.i, c.j, c.nrm
     nn = nrm[:, :, None] * nrm[:, None, :]
-    kc = kn[:, None, None] * nn + kt[:, None, None] * (np.eye(3) - nn)
+    kc = c.kn[:, None, None] * nn + c.kt[:, None, None] * (np.eye(3) - nn)
     # relative displacement of the contact point (the force loop's v_c, as a displacement):
     # delta = (u_j - u_i) - theta_j x (arm_j n) - theta_i x (arm_i n) = B x
     eye = np.broadcast_to(np.eye(3), kc.shape)
     blocks = [-eye, eye]
     cols = [per * i[:, None] + np.arange(3), per * j[:, None] + np.arange(3)]
-    if rot:
-        blocks += [_cross_matrix(sp["arm_i"][live][:, None] * nrm)]
-        blocks += [_cross_matrix(sp["arm_j"][live][:, None] * nrm)]
+    if c.rot:
+        blocks += [_cross_matrix(c.arm_i[:, None] * nrm), _cross_matrix(c.arm_j[:, None] * nrm)]
         cols += [per * i[:, None] + 3 + np.arange(3), per * j[:, None] + 3 + np.arange(3)]
     b = np.concatenate(blocks, axis=2)  # (C, 3, 3 per)
     dof = np.concatenate(cols, axis=1)  # (C, 3 per)
     kb = np.einsum("cji,cjk,ckl->cil", b, kc, b)  # B^T Kc B, (C, 3 per, 3 per)
     rows = np.broadcast_to(dof[:, :, None], kb.shape).ravel()
     colx = np.broadcast_to(dof[:, None, :], kb.shape).ravel()
-    vals = kb.ravel()
-    wk = sp["wall_kn"] > 0
-    if np.any(wk):  # a wall's normal spring on the displacement along its axis
-        wp = np.asarray(sp["wall_particle"], np.int64)[wk]
-        ax = np.asarray(sp["wall"], np.int64)[wk] // 2
-        rows = np.concatenate([rows, per * wp + ax])
-        colx = np.concatenate([colx, per * wp + ax])
-        vals = np.concatenate([vals, sp["wall_kn"][wk]])
-    size = per * n
-    k = sparse.coo_matrix((vals, (rows, colx)), shape=(size, size)).tocsr()
-    m = np.asarray(scene.masses, float)
-    r = np.asarray(scene.radii, float)
-    mass = np.empty(size)
-    for q in range(3):
-        mass[q::per] = m
-    if rot:
-        for q in range(3, 6):
-            mass[q::per] = 0.4 * m * r * r  # solid spheres, as the kernel's Particles
-    return k, mass
+    rows = np.concatenate([rows, c.wall_dof])
+    colx = np.concatenate([colx, c.wall_dof])
+    vals = np.concatenate([kb.ravel(), c.wall_kn])
+    k = sparse.coo_matrix((vals, (rows, colx)), shape=(c.size, c.size)).tocsr()
+    return k, c.mass
 
 
 class _Network:
@@ -118,53 +128,36 @@ class _Network:
     def __init__(self, scene, sp):
         from scipy import sparse
 
-        rot = bool(scene._core.rotations)
-        per = 6 if rot else 3
-        n = scene.n
-        inter = scene.interactions()
-        live = sp["kn"] > 0
-        i = np.asarray(inter["i"], np.int64)[live]
-        j = np.asarray(inter["j"], np.int64)[live]
-        d = np.asarray(inter["branch"])[live]
-        self.nrm = d / np.linalg.norm(d, axis=1)[:, None]
-        self.kn, self.kt = sp["kn"][live], sp["kt"][live]
-        c = i.size
+        c = _Contacts(scene, sp)
+        per, i, j = c.per, c.i, c.j
+        self.size, self.nrm, self.kn, self.kt = c.size, c.nrm, c.kn, c.kt
+        self.wall_dof, self.wall_kn = c.wall_dof, c.wall_kn
+        self.scale = 1.0 / np.sqrt(c.mass)
+        nc = i.size
         ax = np.arange(3)
         # B's blocks, as stiffness_matrix: -I on u_i, I on u_j, S(arm n) on each rotation
         # (S(v) theta = v x theta: row a has -v[a+2] at column a+1 and v[a+1] at column a+2)
         cols = [per * i[:, None] + ax, per * j[:, None] + ax]
-        vals = [np.full((c, 3), -1.0), np.ones((c, 3))]
-        if rot:
+        vals = [np.full((nc, 3), -1.0), np.ones((nc, 3))]
+        if c.rot:
             a1, a2 = (ax + 1) % 3, (ax + 2) % 3
-            for k, arm in ((i, sp["arm_i"][live]), (j, sp["arm_j"][live])):
+            for k, arm in ((i, c.arm_i), (j, c.arm_j)):
                 v = arm[:, None] * self.nrm
                 cols += [per * k[:, None] + 3 + a1, per * k[:, None] + 3 + a2]
                 vals += [-v[:, a2], v[:, a1]]
-        self.size = per * n
         # every row holds one entry of each block: CSR directly, without a COO copy; B^T as its
         # CSC view (no copy either: scipy's products take both)
         per_row = len(vals)
-        idx = np.concatenate(cols, 1).reshape(c, per_row, 3).transpose(0, 2, 1).ravel()
+        idx = np.concatenate(cols, 1).reshape(nc, per_row, 3).transpose(0, 2, 1).ravel()
         self.b = sparse.csr_matrix(
             (
-                np.concatenate(vals, 1).reshape(c, per_row, 3).transpose(0, 2, 1).ravel(),
+                np.concatenate(vals, 1).reshape(nc, per_row, 3).transpose(0, 2, 1).ravel(),
                 idx.astype(np.int32 if self.size < 2**31 else np.int64),
-                np.arange(0, 3 * c * per_row + 1, per_row),
+                np.arange(0, 3 * nc * per_row + 1, per_row),
             ),
-            shape=(3 * c, self.size),
+            shape=(3 * nc, self.size),
         )
         self.bt = self.b.T
-        wk = sp["wall_kn"] > 0
-        self.wall_dof = per * np.asarray(sp["wall_particle"], np.int64)[wk] + (
-            np.asarray(sp["wall"], np.int64)[wk] // 2
-        )
-        self.wall_kn = sp["wall_kn"][wk]
-        m = np.asarray(scene.masses, float)
-        mass = np.empty((n, per))
-        mass[:, :3] = m[:, None]
-        if rot:  # solid spheres, as the kernel's Particles
-            mass[:, 3:] = (0.4 * m * np.asarray(scene.radii, float) ** 2)[:, None]
-        self.scale = 1.0 / np.sqrt(mass.ravel())
 
     def empty(self) -> bool:
         return not (np.any(self.kn) or np.any(self.kt) or np.any(self.wall_kn))
