@@ -138,9 +138,9 @@ class Scene {
   // Under suction control a bridge's volume and filling angles are outputs, not state: the
   // step computes forces (and which pairs hold a bridge) only, and these are evaluated here,
   // at the current positions and the suction of the last force evaluation, for every pair
-  // that holds a bridge (0 for the others). Every
-  // reader of pairs.volume / pairs.filling calls it first (the bindings' interactions and
-  // checkpoints); it costs nothing when nothing ran since the last call.
+  // that holds a bridge (0 for the others). Every reader of pairs.volume / pairs.filling
+  // calls it first (the bindings' interactions and checkpoints); it costs nothing when nothing
+  // ran since the last call.
   void settle_bridge_shapes();
 
  private:
