@@ -118,3 +118,51 @@ def test_suction_bridge_shapes_are_evaluated_when_read(packed, tmp_path, law, pa
     check_bridges(s, law, 300.0)
     s.run(1)  # now the forces, flags and shapes are 900 Pa's
     check_bridges(s, law, 900.0)
+
+
+@pytest.mark.parametrize("law", ["willett", "soulie"])
+def test_volume_bridge_shapes_are_evaluated_when_read(packed, tmp_path, law):
+    # reference: wetdem.capillary.evaluate at each bridge's volume. Under volume control the
+    # volume is state and the filling angles are outputs: the step computes whether a bridge
+    # holds and its force (capillary::VolumeMemo), and the filling angles are evaluated when
+    # read (Scene::settle_bridge_shapes), for the bridges as they stand after the step's
+    # events. A bridge formed at a new contact in the last step reports its filling angles
+    # (the step used to leave them at 0 until the next step) and no force yet (it pulls from
+    # the next step on); a broken one reports zeros.
+    s = strained(packed, tmp_path, wd.Water(law, water_content=0.001))
+    r = s.radii
+    before = s.interactions()
+    formed = broken = 0
+    for step in range(1200):  # one step at a time, until enough steps have had both events
+        if step == 100:
+            s.set_strain_rate([0.0, 0.0, -40.0])  # extension on z: bridges stretch and break
+        s.run(1)
+        now = s.interactions()
+        pair = now["i"].astype(np.int64) * s.n + now["j"]
+        old = np.isin(pair, (before["i"].astype(np.int64) * s.n + before["j"])[before["bridge"]])
+        new = now["bridge"] & ~old
+        formed += bool(new.any())
+        broken += int(before["bridge"].sum()) + int(new.sum()) > int(now["bridge"].sum())
+        br = now["bridge"]
+        ev = wd.capillary.evaluate(
+            law, r[now["i"][br]], r[now["j"][br]], now["gap"][br], volume=now["bridge_volume"][br]
+        )
+        assert np.all(ev["exists"])
+        np.testing.assert_array_equal(now["filling_angle"][br][:, 0], ev["filling_angle1"])
+        np.testing.assert_array_equal(now["filling_angle"][br][:, 1], ev["filling_angle2"])
+        held = (br & old)[br]
+        np.testing.assert_array_equal(now["capillary_force"][br][held], ev["force"][held])
+        assert np.all(now["capillary_force"][new] == 0)
+        before = now
+        if step > 100 and formed >= 3 and broken >= 3:
+            break
+    assert formed >= 3 and broken >= 3
+    first, again = s.interactions(), s.interactions()
+    np.testing.assert_array_equal(first["filling_angle"], again["filling_angle"])
+    apart = ~first["bridge"]
+    assert np.all(first["filling_angle"][apart] == 0) and np.all(first["bridge_volume"][apart] == 0)
+    assert np.all(first["filling_angle"][first["bridge"]] > 0)
+    s.save(tmp_path / "wet.npz")  # a checkpoint holds them: the loaded scene reports them
+    loaded = wd.Scene.load(tmp_path / "wet.npz").interactions()
+    for key in ("bridge_volume", "filling_angle", "capillary_force"):
+        np.testing.assert_array_equal(loaded[key], first[key])

@@ -260,7 +260,7 @@ struct SceneCheckpoint {
   }
 
   static py::dict save(Scene& s) {
-    s.settle_bridge_shapes();  // (suction control: the volumes and filling angles of now)
+    s.settle_bridge_shapes();  // (the filling angles, and volumes under suction, of now)
     py::dict d;
     const Particles& p = s.p;
     d["p_pos"] = arr(p.pos);
@@ -691,7 +691,7 @@ struct SceneCheckpoint {
     s.energy.local_damping = t.energy.local_damping;
     s.energy.boundary_work = t.energy.boundary_work;
     s.forces_valid_ = t.forces_valid_;
-    s.shapes_stale_ = false;  // (save() settled them: the volumes are the state's)
+    s.shapes_stale_ = false;  // (save() settled them: the shapes are the state's)
     s.force_rebuild_ = t.force_rebuild_;
     s.max_cut_ = t.max_cut_;
     if (servo) {

@@ -45,7 +45,7 @@ void copy_in(std::vector<double>& dst, const py::array_t<double, py::array::c_st
 }
 
 py::dict interactions(Scene& s) {
-  s.settle_bridge_shapes();  // (suction control: the volumes and filling angles, evaluated now)
+  s.settle_bridge_shapes();  // (filling angles, and volumes under suction, evaluated now)
   const Index np = s.pairs.size();
   py::array_t<std::int32_t> a(np), b(np);
   py::array_t<std::int8_t> shift({np, Index(3)});

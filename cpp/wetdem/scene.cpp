@@ -101,13 +101,18 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
   // and the interpolation column of the pair's current eta cell, so that a bridge costs a
   // contraction, not a tricubic blend, in steps where it stays in its cell.
   constexpr bool kTable = std::is_same_v<Cap, capillary::YoungLaplaceTable>;
+  // volume control: exactly the laws with a force formula of their own (closed_form.hpp)
+  constexpr bool kVolume = capillary::has_volume_force<Cap>::value;
+  if (kWet && by_suction == kVolume)
+    throw std::logic_error("pair_forces: the law's control is not the scene's");
   const bool memo = kWet && by_suction && drying;
   const bool slots = kTable && by_suction;  // (always, for the table law: a suction law)
   if (kTable && !slots) throw std::logic_error("pair_forces: the table law without suction");
-  // Every other law keeps the pair's last bridge (capillary::BridgeMemo): a contact, or a
-  // volume-controlled bridge whose gap does not change, costs a comparison, not a law.
-  // All three are keyed per slot by the radii (and the memo by control and gap), and reset
-  // together when the law, its parameters or the suction change.
+  // Every other suction law keeps the pair's last bridge (capillary::BridgeMemo): a contact
+  // costs a comparison, not a law. A volume-controlled bridge keeps its rupture distance and
+  // its last force (capillary::VolumeMemo): a contact, or a bridge whose gap does not change,
+  // costs a comparison. All are keyed per slot by the radii (and the memos by control and
+  // gap), and reset together when the law, its parameters or the suction change.
   if constexpr (kWet) {
     // (compared in place: no allocation in the step)
     const size_t nk = sizeof(Cap) + sizeof(double) + 1;
@@ -124,16 +129,18 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
       rupture_.clear();
       table_slots_.clear();
       memos_.clear();
+      volume_memos_.clear();
     }
     // (a resize keeps the entries, valid by their keys, and adds empty ones)
     const size_t n1 = static_cast<size_t>(np);
     if (memo && !kTable) rupture_.resize(3 * n1, std::numeric_limits<double>::quiet_NaN());
     if (slots) table_slots_.resize(n1);
-    if (!kTable) memos_.resize(n1);
-    if (by_suction) {  // the step sets the bridges' forces and flags only
-      shapes_stale_ = true;
-      shapes_suction_ = suction;
-    }
+    if (!kTable && !kVolume) memos_.resize(n1);
+    if (kVolume) volume_memos_.resize(n1);
+    // the step sets the bridges' forces and flags only (and, under volume control, the events
+    // that move liquid); their volumes under suction, and filling angles, await a reader
+    shapes_stale_ = true;
+    shapes_suction_ = suction;
   }
 
   // The pairs go through in chunks of kChunk consecutive pairs, stage by stage: geometry and
@@ -197,8 +204,7 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
     double* const fn = pairs.fn.data();
     PairOut* const out = pairs.out.data();
     double* const cap_force = pairs.cap_force.data();
-    double* const volume = pairs.volume.data();
-    double* const filling = pairs.filling.data();
+    const double* const volume = pairs.volume.data();
     const double* const radius = p.radius.data();
     const double* const mass = p.mass.data();
     const double* const x = p.pos.data();
@@ -207,6 +213,7 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
     capillary::TableSlot* const slot_p = table_slots_.data();
     double* const rupture_p = rupture_.data();
     capillary::BridgeMemo* const memo_p = memos_.data();
+    capillary::VolumeMemo* const vmemo_p = volume_memos_.data();
     const Mat3 Lc = cell.L;
     const double* const img = &image[0][0];
     const bool per = periodic, rot = rotations, dashpot = law.beta > 0;
@@ -279,18 +286,15 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
       double fcap = 0.0;
       if constexpr (kWet) {
         const bool had = flags[k] & kBridge;
-        if (by_suction) {
+        if constexpr (!kVolume) {
           if (had || drying || gap < 0.0) {
             const capillary::Bridge br = capillary::eval_memo(cap, ra, rb, gap, suction, memo_p[k]);
             fcap = suction_bridge(k, br);
           }
         } else if (had) {
-          const capillary::Bridge br = capillary::eval_memo(cap, ra, rb, gap, volume[k], memo_p[k]);
-          if (br.exists) {
-            fcap = br.force;
-            filling[2 * k] = br.filling1;
-            filling[2 * k + 1] = br.filling2;
-          } else {  // rupture: the serial pass returns the liquid to the particles
+          // (the filling angles are outputs, evaluated when read: settle_bridge_shapes)
+          if (!capillary::eval_volume_memo(cap, ra, rb, gap, volume[k], vmemo_p[k], fcap)) {
+            // rupture: the serial pass returns the liquid to the particles
             flags[k] = static_cast<std::uint8_t>((flags[k] & ~kBridge) | kEvent);
             acc[11] += 1;
           }
@@ -643,7 +647,8 @@ void Scene::settle_bridge_events() {
 void Scene::settle_bridge_shapes() {
   if (!shapes_stale_) return;
   shapes_stale_ = false;
-  if (!wet.active() || !wet.by_suction() || !pairs.wet) return;
+  if (!wet.active() || !pairs.wet) return;
+  const bool by_suction = wet.by_suction();
   const double suction = shapes_suction_;  // the last step's (the flags are its)
   const Index np = pairs.size();
   const bool have_memos = memos_.size() == static_cast<size_t>(np);
@@ -657,7 +662,9 @@ void Scene::settle_bridge_shapes() {
         // (the force loop's gap, to the bit: the same |d| and the same subtractions)
         const double gap = std::sqrt(branch(k).squaredNorm()) - ra - rb;
         capillary::Bridge br;
-        if constexpr (std::is_same_v<Cap, capillary::YoungLaplaceTable>)
+        if constexpr (capillary::has_volume_force<Cap>::value)
+          br = cap.eval(ra, rb, gap, pairs.volume[k]);  // (the volume: state, as it stands)
+        else if constexpr (std::is_same_v<Cap, capillary::YoungLaplaceTable>)
           br = cap.eval_dem(ra, rb, gap, suction);  // the slot path's bits (its fields)
         else if (have_memos)  // the step's own evaluation, when the memo still holds it
           br = capillary::eval_memo(cap, ra, rb, gap, suction, memos_[static_cast<size_t>(k)]);
@@ -665,7 +672,7 @@ void Scene::settle_bridge_shapes() {
           br = cap.eval(ra, rb, gap, suction);
         if (br.exists) vol = br.volume, f1 = br.filling1, f2 = br.filling2;
       }
-      pairs.volume[k] = vol;
+      if (by_suction) pairs.volume[k] = vol;
       pairs.filling[2 * k] = f1;
       pairs.filling[2 * k + 1] = f2;
     }

@@ -135,19 +135,19 @@ class Scene {
   // a wider range forces a rebuild at the next step.
   void update_range();
   double bridge_reach() const;
-  // Under suction control a bridge's volume and filling angles are outputs, not state: the
-  // step computes forces (and which pairs hold a bridge) only, and these are evaluated here,
-  // at the current positions and the suction of the last force evaluation, for every pair
-  // that holds a bridge (0 for the others). Every reader of pairs.volume / pairs.filling
-  // calls it first (the bindings' interactions and checkpoints); it costs nothing when nothing
-  // ran since the last call.
+  // A bridge's filling angles are outputs, not state, and so is its volume under suction
+  // control: the step computes forces (and which pairs hold a bridge) only, and these are
+  // evaluated here, at the current positions and the suction of the last force evaluation (or
+  // the bridge's volume, under volume control), for every pair that holds a bridge (0 for the
+  // others). Every reader of pairs.volume / pairs.filling calls it first (the bindings'
+  // interactions and checkpoints); it costs nothing when nothing ran since the last call.
   void settle_bridge_shapes();
 
  private:
   friend struct SceneCheckpoint;  // the bindings' exact save/load of every field
   bool forces_valid_ = false;
-  // suction control: pairs.volume / filling await settle_bridge_shapes, for the flags that
-  // the last force evaluation set at this suction
+  // pairs.filling (and, under suction control, pairs.volume) await settle_bridge_shapes, for
+  // the flags that the last force evaluation set (at this suction)
   bool shapes_stale_ = false;
   double shapes_suction_ = 0.0;
   double eval_dt_ = 0;  // time step of the force evaluation: dt in steps, 0 on re-evaluation
@@ -165,8 +165,10 @@ class Scene {
   // table law under suction control: per pair slot, what depends on the two radii alone
   // (rupture gap, interpolation column; see capillary::TableSlot), reset with the same key
   std::vector<capillary::TableSlot> table_slots_;
-  // every other law: per pair slot, the last bridge (capillary::BridgeMemo), same key
+  // every other suction law: per pair slot, the last bridge (capillary::BridgeMemo), same key
   std::vector<capillary::BridgeMemo> memos_;
+  // volume control: per pair slot, the rupture distance and last force (capillary::VolumeMemo)
+  std::vector<capillary::VolumeMemo> volume_memos_;
   Mat3 stress_now_ = Mat3::Zero();  // Love stress of the last force evaluation (when needed)
   // d(measured stress_k)/d(strain rate_j) of the dashpots at the last force evaluation [Pa s]
   // (stress control with a dashpot only; else zero): the servo's viscous response

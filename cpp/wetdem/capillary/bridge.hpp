@@ -6,6 +6,8 @@
 
 #include <cmath>
 #include <limits>
+#include <type_traits>
+#include <utility>
 
 #include "wetdem/fminmax.hpp"
 
@@ -61,6 +63,49 @@ inline Bridge eval_memo(const Cap& cap, double r1, double r2, double gap, double
   br.filling1 = m.filling1;
   br.filling2 = m.filling2;
   return br;
+}
+
+// Volume-controlled laws (closed_form.hpp) have a force formula of their own,
+// force(r1, r2, gap, V), apart from their full eval().
+template <class Cap, class = void>
+struct has_volume_force : std::false_type {};
+template <class Cap>
+struct has_volume_force<Cap,
+                        std::void_t<decltype(std::declval<const Cap&>().force(0.0, 0.0, 0.0, 0.0))>>
+    : std::true_type {};
+
+// The DEM loop's memo of a volume-controlled bridge. There the volume is state and the filling
+// angles are outputs, evaluated when read (Scene::settle_bridge_shapes): the step needs only
+// whether the bridge holds and its force. Two keys, as the two depend on different things: the
+// rupture distance on (R1, R2, V), which a bridge keeps from its formation to its rupture, and
+// the force on these and max(D, 0). Keyed, like BridgeMemo, so a rebuild needs no reset.
+struct VolumeMemo {
+  double r1 = std::numeric_limits<double>::quiet_NaN(), r2 = r1, volume = r1, rupture = 0.0;
+  double d = r1, force = 0.0;
+  bool exists = false;
+};
+
+// Whether the bridge of volume V holds at this gap, and its force (0 when it does not): the
+// exists and force of cap.eval(r1, r2, gap, V), to the bit.
+template <class Cap>
+inline bool eval_volume_memo(const Cap& cap, double r1, double r2, double gap, double volume,
+                             VolumeMemo& m, double& force) {
+  if (!(m.r1 == r1 && m.r2 == r2 && m.volume == volume)) {
+    m.r1 = r1;
+    m.r2 = r2;
+    m.volume = volume;
+    m.rupture = cap.rupture_distance(r1, r2, volume);
+    m.d = std::numeric_limits<double>::quiet_NaN();
+  }
+  const double d = fmax_num(gap, 0.0);
+  if (!(m.d == d)) {
+    m.d = d;
+    // volume_bridge's test (on max(D, 0): the same answer, as the rupture distance is > 0)
+    m.exists = d <= m.rupture && volume > 0.0;
+    m.force = m.exists ? cap.force(r1, r2, gap, volume) : 0.0;
+  }
+  force = m.force;
+  return m.exists;
 }
 
 // 1 - cos(x) without cancellation.

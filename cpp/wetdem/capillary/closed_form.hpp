@@ -7,6 +7,10 @@
 // "cylinder" volume balance V = pi x^2 D + pi x^4 / (2 R) for the contact-line radius x
 // (the same x = alpha R as Rabinovich et al. 2005, eq. A3), delta_i = asin(min(1, x / R_i)).
 // neck, liquid-gas area, nn11, nn33 are NaN (not modelled).
+//
+// Each law's force(r1, r2, gap, V) is its force formula alone, for a bridge within its rupture
+// distance: eval() = volume_bridge(.., force(..), rupture_distance(..)). The DEM loop calls
+// force() through capillary::VolumeMemo, and the filling angles only when they are read.
 #pragma once
 
 #include <algorithm>
@@ -61,11 +65,14 @@ struct WillettSimple {
   double rupture_distance(double r1, double r2, double volume) const {
     return rupture_willett(r1, r2, theta, volume);
   }
-  Bridge eval(double r1, double r2, double gap, double volume) const {
+  double force(double r1, double r2, double gap, double volume) const {
     const double R = derjaguin_radius(r1, r2);
     const double sp = 0.5 * fmax_num(gap, 0.0) / std::sqrt(volume / R);
-    const double F = 2.0 * kPi * R * gamma * std::cos(theta) / (1.0 + 2.1 * sp + 10.0 * sp * sp);
-    return volume_bridge(r1, r2, gap, volume, F, rupture_distance(r1, r2, volume));
+    return 2.0 * kPi * R * gamma * std::cos(theta) / (1.0 + 2.1 * sp + 10.0 * sp * sp);
+  }
+  Bridge eval(double r1, double r2, double gap, double volume) const {
+    return volume_bridge(r1, r2, gap, volume, force(r1, r2, gap, volume),
+                         rupture_distance(r1, r2, volume));
   }
 };
 
@@ -77,7 +84,7 @@ struct Willett {
   double rupture_distance(double r1, double r2, double volume) const {
     return rupture_willett(r1, r2, theta, volume);
   }
-  Bridge eval(double r1, double r2, double gap, double volume) const {
+  double force(double r1, double r2, double gap, double volume) const {
     const double R = derjaguin_radius(r1, r2);
     const double t = theta, t2 = t * t, L = std::log(volume / (R * R * R));
     const double L2 = L * L, L3 = L2 * L;
@@ -100,8 +107,11 @@ struct Willett {
       const double ls = std::log(0.5 * gap / std::sqrt(volume / R));
       lnF = f1 - f2 * std::exp(f3 * ls + f4 * ls * ls);
     }
-    const double F = 2.0 * kPi * R * gamma * std::exp(lnF);
-    return volume_bridge(r1, r2, gap, volume, F, rupture_distance(r1, r2, volume));
+    return 2.0 * kPi * R * gamma * std::exp(lnF);
+  }
+  Bridge eval(double r1, double r2, double gap, double volume) const {
+    return volume_bridge(r1, r2, gap, volume, force(r1, r2, gap, volume),
+                         rupture_distance(r1, r2, volume));
   }
 };
 
@@ -116,7 +126,7 @@ struct Rabinovich {
   double rupture_distance(double, double, double volume) const {
     return rupture_lian(theta, volume);
   }
-  Bridge eval(double r1, double r2, double gap, double volume) const {
+  double force(double r1, double r2, double gap, double volume) const {
     const double R = derjaguin_radius(r1, r2), D = fmax_num(gap, 0.0);
     double first, alpha2;
     if (D > 0.0) {
@@ -129,9 +139,11 @@ struct Rabinovich {
       alpha2 = std::sqrt(2.0 * volume / (kPi * R * R * R));
     }
     const double al = std::sqrt(alpha2);
-    const double F =
-        2.0 * kPi * R * gamma * (std::cos(theta) * first + std::sin(al) * std::sin(theta + al));
-    return volume_bridge(r1, r2, gap, volume, F, rupture_distance(r1, r2, volume));
+    return 2.0 * kPi * R * gamma * (std::cos(theta) * first + std::sin(al) * std::sin(theta + al));
+  }
+  Bridge eval(double r1, double r2, double gap, double volume) const {
+    return volume_bridge(r1, r2, gap, volume, force(r1, r2, gap, volume),
+                         rupture_distance(r1, r2, volume));
   }
 };
 
@@ -144,7 +156,7 @@ struct Soulie {
   double rupture_distance(double, double, double volume) const {
     return rupture_lian(theta, volume);
   }
-  Bridge eval(double r1, double r2, double gap, double volume) const {
+  double force(double r1, double r2, double gap, double volume) const {
     const double Rb = fmax_num(r1, r2), lv = std::log(volume / (Rb * Rb * Rb));
     const double a = -1.1 * std::pow(volume / (Rb * Rb * Rb), -0.53);
     const double b = (-0.148 * lv - 0.96) * theta * theta - 0.0082 * lv + 0.48;
@@ -153,8 +165,11 @@ struct Soulie {
     // (a NaN from absurd input stays NaN, for the caller's check)
     const double raw =
         kPi * gamma * std::sqrt(r1 * r2) * (c + std::exp(a * fmax_num(gap, 0.0) / Rb + b));
-    const double F = raw < 0.0 ? 0.0 : raw;
-    return volume_bridge(r1, r2, gap, volume, F, rupture_distance(r1, r2, volume));
+    return raw < 0.0 ? 0.0 : raw;
+  }
+  Bridge eval(double r1, double r2, double gap, double volume) const {
+    return volume_bridge(r1, r2, gap, volume, force(r1, r2, gap, volume),
+                         rupture_distance(r1, r2, volume));
   }
 };
 
@@ -167,12 +182,15 @@ struct Richefeu {
   double rupture_distance(double, double, double volume) const {
     return rupture_lian(theta, volume);
   }
-  Bridge eval(double r1, double r2, double gap, double volume) const {
+  double force(double r1, double r2, double gap, double volume) const {
     const double r = fmax_num(r1, r2) / fmin_num(r1, r2);
     const double lambda = c / std::sqrt(r) * std::sqrt(volume / derjaguin_radius(r1, r2));
-    const double F = 2.0 * kPi * gamma * std::cos(theta) * std::sqrt(r1 * r2) *
-                     std::exp(-fmax_num(gap, 0.0) / lambda);
-    return volume_bridge(r1, r2, gap, volume, F, rupture_distance(r1, r2, volume));
+    return 2.0 * kPi * gamma * std::cos(theta) * std::sqrt(r1 * r2) *
+           std::exp(-fmax_num(gap, 0.0) / lambda);
+  }
+  Bridge eval(double r1, double r2, double gap, double volume) const {
+    return volume_bridge(r1, r2, gap, volume, force(r1, r2, gap, volume),
+                         rupture_distance(r1, r2, volume));
   }
 };
 
