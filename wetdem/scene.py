@@ -1204,10 +1204,11 @@ class Scene:
         [N]; ``branch`` (P, 3) centre i to centre j [m]; ``normal`` (P, 3); ``gap`` (P,) surface
         gap [m] (overlap = -gap); ``in_contact`` (P,) bool; ``bridge`` (P,) bool,
         ``capillary_force`` (P,) [N] (attractive), ``bridge_volume`` (P,) [m^3] and
-        ``filling_angle`` (P, 2) [rad] on i and j (0 without a bridge). Under suction control
-        the volumes and filling angles are not kept by the step (they are outputs there, not
-        state): they are evaluated here, from the positions and the suction of the last force
-        evaluation.
+        ``filling_angle`` (P, 2) [rad] on i and j (0 without a bridge). The step does not keep
+        the filling angles, nor, under suction control, the volumes (outputs, not state): they
+        are evaluated here, from the positions and the suction of the last force evaluation, or
+        under volume control from each bridge's volume as it stands (a bridge formed at a new
+        contact in the last step has its filling angles here, and its force from the next step).
         """
         return self._core.interactions()
 
