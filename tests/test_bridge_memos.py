@@ -2,8 +2,9 @@
 
 The loop keeps, per pair slot, what a bridge law needs again: the table law (suction control)
 its rupture gap, the interpolation column of the pair's eta cell and its last bridge; every
-other law its last bridge, keyed by (R1, R2, control, max(D, 0)) (a contact keeps D = 0; a
-volume-controlled bridge keeps its volume). Reference: ``wetdem.capillary.evaluate``, which
+other suction law its last bridge, keyed by (R1, R2, control, max(D, 0)) (a contact keeps
+D = 0); a volume-controlled bridge its rupture distance, keyed by (R1, R2, V), and its last
+force, keyed by max(D, 0) too (it keeps its volume). Reference: ``wetdem.capillary.evaluate``, which
 evaluates every bridge from scratch. The two must agree exactly, bridge by bridge, after the
 pairs have moved under strain, after neighbour rebuilds (which hand slots to other pairs) and
 after a change of suction or liquid (which invalidates the memos).

@@ -34,11 +34,12 @@ struct Bridge {
   bool exists = false;
 };
 
-// The DEM loop's memo of a pair's last bridge. Every law is a function of (R1, R2, control,
+// The DEM loop's memo of a pair's last bridge, for the suction-controlled laws other than the
+// table (volume control has VolumeMemo, below). Every law is a function of (R1, R2, control,
 // max(D, 0)) alone (control: suction or liquid volume), so when these four repeat (a contact
-// keeps D = 0 step after step; a volume-controlled bridge keeps its volume) the last result is
-// the answer, to the bit. Keyed by the four, so a rebuild that hands the slot to another pair
-// needs no reset; the owner resets the memos when the law or its parameters change.
+// keeps D = 0 step after step) the last result is the answer, to the bit. Keyed by the four,
+// so a rebuild that hands the slot to another pair needs no reset; the owner resets the memos
+// when the law or its parameters change.
 struct BridgeMemo {
   double r1 = std::numeric_limits<double>::quiet_NaN(), r2 = r1, control = r1, d = r1;
   double force = 0.0, volume = 0.0, filling1 = 0.0, filling2 = 0.0;
