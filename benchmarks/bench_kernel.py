@@ -26,7 +26,9 @@ Every packing is in Z-order (``wetdem.packing.spatial_order``; the packings of
 ``$WETDEM_BENCH_CACHE``; Scene.save/load are exact) so repeated runs do not recompact. Other
 sizes (``dry500``) are compacted the same way: tests/test_benchmarks.py runs the drivers on
 them to check that they work, not to time anything. Timings on the shared machines
-here are noisy: thread counts are interleaved and medians and ratios are reported. Each
+here are noisy: thread counts are interleaved and medians and ratios are reported, and the
+speed-up from 1 to 2 threads is measured once more as many short 1-thread/2-thread pairs run
+back to back in alternating order (``--pairs``; its distribution is printed). Each
 scene's peak memory is measured in a fresh subprocess (VmHWM before and after building the
 scene and running 100 steps).
 """
@@ -226,7 +228,34 @@ print((hwm() - before) / n)
     return float(out.stdout.split()[-1])
 
 
-def time_scene(name, steps, repeats, log=print):
+def scaling_pairs(s, pairs, steps):
+    """Speed-up from 1 to 2 threads as ``pairs`` ratios of two short runs of ``steps`` steps,
+    one on each thread count, back to back, in alternating order (1, 2; 2, 1; ...).
+
+    On these shared VMs a vCPU's speed changes within seconds, and not the same for both (a
+    dependent chain of additions ran at 2.25 and 1.11 G per second on the two at one moment):
+    a ratio of two runs far apart in time, or always taken in the same order, reads that as
+    scaling. Short runs side by side, many of them, give the distribution of the ratio.
+    Returns the sorted ratios and the times per step [s] of each thread count."""
+    ratios, t = [], {1: [], 2: []}
+    for i in range(pairs):
+        one = {}
+        for th in (1, 2) if i % 2 == 0 else (2, 1):
+            with wd.num_threads(th):
+                t0 = time.perf_counter()
+                s._core.run(steps)
+                one[th] = (time.perf_counter() - t0) / steps
+            if s._core.error:
+                raise RuntimeError(s._core.error)
+        ratios.append(one[1] / one[2])
+        for th in (1, 2):
+            t[th].append(one[th])
+    return sorted(ratios), t
+
+
+def time_scene(name, steps, repeats, log=print, pairs=0, pair_steps=50):
+    """Throughput of scene ``name``: ``repeats`` runs of ``steps`` steps on 1 and on 2 threads;
+    then, if ``pairs``, the interleaved scaling measurement (scaling_pairs)."""
     s = prepare(name, log)
     n = s.n
     s._core.run(min(200, steps))  # warm-up (first rebuild, bridges formed)
@@ -251,6 +280,23 @@ def time_scene(name, steps, repeats, log=print):
             if s._core.error:
                 raise RuntimeError(s._core.error)
     med = {th: statistics.median(v) for th, v in times.items()}
+    interleaved = None
+    if pairs > 0:
+        ratios, pt = scaling_pairs(s, pairs, pair_steps)
+        q = [ratios[0]] * 3
+        if len(ratios) > 1:
+            q = statistics.quantiles(ratios, n=4, method="inclusive")
+        interleaved = {
+            "pairs": pairs,
+            "steps": pair_steps,
+            "ratios": ratios,
+            "median": statistics.median(ratios),
+            "quartiles": [q[0], q[2]],
+            # the least disturbed run of each thread count
+            "fastest": min(pt[1]) / min(pt[2]),
+            "t1_per_step": pt[1],
+            "t2_per_step": pt[2],
+        }
     pairs, contacts, bridges = counts(s)
     sp = np.median(np.array(split), axis=0)
     sp = sp / sp.sum()
@@ -288,6 +334,7 @@ def time_scene(name, steps, repeats, log=print):
         "psps2_per_core_min": n * steps / min(times[2]) / 2,
         "speedup_min": min(times[1]) / min(times[2]),
         "ns_particle_min": min(times[1]) / steps / n * 1e9,
+        "interleaved": interleaved,
     }
     return r
 
@@ -305,7 +352,8 @@ def report(r):
         f"  fastest repeats: {r['psps1_min'] / 1e6:.2f} M (1 thread), "
         f"{r['psps2_per_core_min'] / 1e6:.2f} M per core (2 threads), speed-up "
         f"{r['speedup_min']:.2f}\n"
-        f"  per {inter}: {r['ns_interaction']:.1f} ns; per candidate pair: {r['ns_pair']:.1f} ns"
+        + interleaved_line(r.get("interleaved"))
+        + f"  per {inter}: {r['ns_interaction']:.1f} ns; per candidate pair: {r['ns_pair']:.1f} ns"
         f" (1 thread)\n"
         f"  pairs {r['pairs'] / r['n']:.2f}/particle, contacts {2 * r['contacts'] / r['n']:.2f}"
         f"/particle (Z), bridges {2 * r['bridges'] / r['n']:.2f}/particle; rebuilds "
@@ -314,6 +362,18 @@ def report(r):
         f"  steal (CPU time the hypervisor took, over the timed runs): "
         f"{r['steal_s'][1]:.2f} s (1 thread), {r['steal_s'][2]:.2f} s (2 threads), of "
         f"{sum(r['all_t1']):.1f} and {sum(r['all_t2']):.1f} s"
+    )
+
+
+def interleaved_line(iv):
+    """The report's line for scaling_pairs' figures (none if it did not run)."""
+    if not iv:
+        return ""
+    return (
+        f"  speed-up 1 -> 2, interleaved ({iv['pairs']} pairs of {iv['steps']} steps, "
+        f"alternating order): median {iv['median']:.2f}, quartiles "
+        f"{iv['quartiles'][0]:.2f}-{iv['quartiles'][1]:.2f}, range {iv['ratios'][0]:.2f}-"
+        f"{iv['ratios'][-1]:.2f}; fastest runs {iv['fastest']:.2f}\n"
     )
 
 
@@ -476,6 +536,10 @@ def main():
     ap.add_argument("--scenes", default="dry10k,wet10k", help="comma-separated scene names")
     ap.add_argument("--steps", type=int, default=1000, help="timed steps per repeat")
     ap.add_argument("--repeats", type=int, default=3, help="repeats per thread count")
+    ap.add_argument("--pairs", type=int, default=12,
+                    help="then this many interleaved 1-thread/2-thread pairs of short runs "
+                    "for the speed-up (0: none)")  # fmt: skip
+    ap.add_argument("--pair-steps", type=int, default=50, help="steps per run of a pair")
     ap.add_argument("--memory", action="store_true", help="peak memory per particle")
     ap.add_argument("--solution", type=int, nargs="?", const=0, default=None,
                     help="time to solution (optionally only N steps, extrapolated)")  # fmt: skip
@@ -551,7 +615,7 @@ def main():
     else:
         names = a.scenes.split(",")
         for name in names:
-            r = time_scene(name, a.steps, a.repeats)
+            r = time_scene(name, a.steps, a.repeats, pairs=a.pairs, pair_steps=a.pair_steps)
             if a.memory:
                 r["memory_per_particle"] = peak_memory(name)
             print(report(r))

@@ -55,7 +55,7 @@ def test_unknown_scene_is_refused(name):
 def test_kernel_benchmark_reports_its_own_run(kind):
     # reference: the definitions of the printed figures (particle-steps per second = n steps /
     # median time, ns per particle-step its inverse, the split of the kernel's timers)
-    r = bk.time_scene(f"{kind}500", STEPS, 1, log=lambda *a: None)
+    r = bk.time_scene(f"{kind}500", STEPS, 1, log=lambda *a: None, pairs=3, pair_steps=5)
     assert r["n"] == 500 and r["steps"] == STEPS
     assert r["psps1"] == pytest.approx(500 * STEPS / r["t1"], rel=1e-12)
     assert r["psps1"] * r["ns_particle"] == pytest.approx(1e9, rel=1e-12)
@@ -73,9 +73,20 @@ def test_kernel_benchmark_reports_its_own_run(kind):
     # the timed runs' own rebuilds, not those of the compaction stored in the packing
     assert 0 <= r["rebuilds"] <= 2 * STEPS
     assert set(r["steal_s"]) == {1, 2} and all(v >= 0 for v in r["steal_s"].values())
+    # the interleaved pairs: each ratio is a pair's 1-thread time over its 2-thread time
+    iv = r["interleaved"]
+    assert iv["pairs"] == 3 and iv["steps"] == 5
+    t1, t2 = iv["t1_per_step"], iv["t2_per_step"]
+    assert len(t1) == len(t2) == 3 and all(x > 0 for x in t1 + t2)
+    assert iv["ratios"] == sorted(a / b for a, b in zip(t1, t2))
+    assert iv["median"] == iv["ratios"][1]
+    assert iv["ratios"][0] <= iv["quartiles"][0] <= iv["median"] <= iv["quartiles"][1]
+    assert iv["quartiles"][1] <= iv["ratios"][-1]
+    assert iv["fastest"] == pytest.approx(min(t1) / min(t2), rel=1e-12)
     text = bk.report(r)
     for line in ("1 thread:", "2 threads:", "fastest repeats:", "split (1 thread):", "steal"):
         assert line in text
+    assert f"interleaved (3 pairs of 5 steps, alternating order): median {iv['median']:.2f}" in text
     assert f"{r['psps1'] / 1e6:.2f} M particle-steps/s" in text
 
 
