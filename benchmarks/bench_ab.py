@@ -33,6 +33,9 @@ import sys
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE / "probe"))
+
+import vcpu  # noqa: E402
 
 # One build's run: warm up, then `segments` timed runs of `steps` steps on one thread count;
 # prints one JSON line with the times per step [us].
@@ -91,7 +94,10 @@ def main(argv=None):
     times = {b: {"total": [], "forces": [], "integration": []} for b in a.builds}
     print(f"# {a.scene}, {a.threads} thread(s), {a.rounds} rounds x {a.segments} segments x "
           f"{a.steps} steps, load {os.getloadavg()[0]:.2f}")  # fmt: skip
+    cache = Path(os.environ.get("WETDEM_BENCH_CACHE", HERE / ".cache"))
     for r in range(a.rounds):
+        # (the machine's state in this round: on a shared VM a ratio means what it measured)
+        print(f"  round {r}: {vcpu.describe(vcpu.probe(cache))}", flush=True)
         for b in a.builds:
             out = run_once(b, a.scene, a.steps, a.segments, a.threads)
             for k in times[b]:

@@ -50,6 +50,9 @@ import numpy as np
 
 import wetdem as wd
 
+sys.path.insert(0, str(Path(__file__).resolve().parent / "probe"))
+import vcpu  # noqa: E402
+
 CACHE = Path(__file__).resolve().parent / ".cache"
 D_MIN, D_MAX = 1e-3, 3e-3
 STRESS = 10e3
@@ -615,12 +618,16 @@ def main():
     else:
         names = a.scenes.split(",")
         for name in names:
+            before = vcpu.probe(cache_dir())
             r = time_scene(name, a.steps, a.repeats, pairs=a.pairs, pair_steps=a.pair_steps)
+            r["vcpu"] = [before, vcpu.probe(cache_dir())]
+            print(f"{vcpu.describe(before)} (before {name})")
             if a.memory:
                 r["memory_per_particle"] = peak_memory(name)
             print(report(r))
             if a.memory:
                 print(f"  peak memory: {r['memory_per_particle']:.0f} B per particle")
+            print(f"  {vcpu.describe(r['vcpu'][1])} (after)")
             results.append(r)
         by = {r["scene"]: r for r in results}
         for kind in ("dry", "wet"):

@@ -23,6 +23,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "benchmarks"))
 
 import bench_ab  # noqa: E402
 import bench_kernel as bk  # noqa: E402
+import vcpu  # noqa: E402  (benchmarks/probe, on the path that bench_kernel sets)
 
 STEPS = 30
 
@@ -151,6 +152,24 @@ def test_time_to_solution_refuses_a_time_step_past_the_network_bound():
         bk.solution(steps_measured=10, scene="wet500", dt_factor=10.0)
 
 
+def test_vcpu_probe_reads_both_vcpus(tmp_path):
+    # reference: the probe's definition (probe/vcpu_clock.cpp): billions of dependent integer
+    # additions per second, one a cycle at most, so below 6 on any core; a reading near zero
+    # would be a broken probe
+    r = vcpu.probe(tmp_path, adds=2_000_000)
+    assert r is not None, "the probe needs the C++ compiler that built wetdem"
+    assert len(r["alone"]) == 2 and len(r["together"]) == 2
+    assert all(0.01 < x < 6.0 for x in r["alone"] + r["together"])
+    line = vcpu.describe(r)
+    assert f"alone {r['alone'][0]:.2f}" in line and f"{r['together'][1]:.2f}" in line
+    # built once: a second reading reuses the binary
+    exe = tmp_path / "vcpu_clock"
+    t = exe.stat().st_mtime_ns
+    assert vcpu.probe(tmp_path, adds=1_000_000) is not None
+    assert exe.stat().st_mtime_ns == t
+    assert vcpu.describe(None).startswith("vCPU probe: unavailable")
+
+
 def test_fingerprint_is_the_same_at_one_and_two_threads():
     # reference: the kernel's determinism (design.md: the same bits for any thread count)
     fp = bk.fingerprint(steps=50, names=("dry500", "wet500"))
@@ -174,6 +193,9 @@ def test_ab_compares_a_build_with_itself():
         )
     lines = [ln for ln in out.getvalue().splitlines() if "speed vs first" in ln]
     assert len(lines) == 2
+    # the machine's state, read once a round
+    probes = re.findall(r"round \d: vCPU probe \[G dependent adds/s\]: alone", out.getvalue())
+    assert len(probes) == 2
     assert "x1.000 (min), x1.000 (median)" in lines[0]
     ratios = [float(x) for x in re.findall(r"x(\d+\.\d+)", lines[1])]
     assert len(ratios) == 2 and all(0 < x < 10 for x in ratios)
