@@ -27,8 +27,14 @@ std::array<double, K> block_sum_ranges(Index n, F&& f) {
   const Index nb = n_blocks(n);
   std::vector<std::array<double, K>> part(static_cast<size_t>(nb));
   // small loops stay serial: a parallel region costs more than it saves (and much more on a
-  // loaded machine); the result does not depend on it
-#pragma omp parallel for schedule(static) if (nb >= kMinParallelBlocks)
+  // loaded machine); the result does not depend on it. The blocks go to whichever thread is
+  // free (dynamic): on a shared VM one vCPU can run at half the speed of the other for minutes
+  // (its host core's sibling busy), and a static half for each waits for the slower one. On
+  // two threads, interleaved A/Bs (benchmarks/RESULTS.md, stop 27): dry10k x1.26 (minima and
+  // medians; one vCPU at 1.1, the other at 2.3 G dependent adds per second) and x1.18
+  // (medians, vCPUs varying), dry100k x1.08, wet10k x1.15; on one thread the same within 3 %.
+  // The partial sums stay those of the fixed blocks, summed in block order: the same bits.
+#pragma omp parallel for schedule(dynamic, 1) if (nb >= kMinParallelBlocks)
   for (Index b = 0; b < nb; ++b) {
     std::array<double, K> acc{};
     f(b * kReduceBlock, std::min(n, (b + 1) * kReduceBlock), acc);

@@ -754,7 +754,10 @@ void Scene::particle_pass(bool finish, double kick, bool start) {
   double disp2 = 0.0;
   constexpr Index kPrefetch = 16;
   const Index nb_list = static_cast<Index>(pairs.b_list.size());
-#pragma omp parallel for schedule(static) reduction(max : bad, disp2) if (p.n > kReduceBlock)
+  // (in chunks of 512 particles to whichever thread is free, as the pair loop's blocks
+  // (block_sum_ranges); each particle's outputs are its own, and a maximum is exact in any
+  // order: the same bits)
+#pragma omp parallel for schedule(dynamic, 512) reduction(max : bad, disp2) if (p.n > kReduceBlock)
   for (Index i = 0; i < p.n; ++i) {
     if (finish) {
       Vec3 f = p.mass[i] * gravity, t = Vec3::Zero();
