@@ -2,7 +2,7 @@
 
 The benchmarks' ratios are taken side by side because the machines here are shared; this
 says what state the machine was in while they ran. ``probe()`` compiles the probe once with
-the C++ compiler that built wetdem (``$CXX``, else ``c++``) into the benchmarks cache, runs it
+the system's C++ compiler (``$CXX``, else ``c++`` or ``g++``) into the benchmarks cache, runs it
 and returns ``{"alone": [before, after], "together": [thread 0, thread 1]}`` in billions of
 dependent integer additions per second (about the clock in GHz on the x86 cores here), or None
 when it cannot be built or run. On the AMD EPYC VM of 2026-12-22 a quiet phase read 2.2-2.4

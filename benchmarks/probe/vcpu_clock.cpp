@@ -1,7 +1,7 @@
 // A dependent chain of integer additions (one a cycle on any core that issues one add a cycle),
 // timed on one thread, on two threads at once, and on one again (after an untimed warm-up: an
 // idle vCPU's first tens of milliseconds ran at half speed): how fast each vCPU runs now, with
-// and without the other busy. On a shared VM both change within seconds, apart from the load the
+// and without the other busy. On a shared VM both change within seconds, whatever the load the
 // guest sees (a busy host sibling of a vCPU's core shows no steal time). Prints one JSON line:
 // {"alone": [G adds/s before, after], "together": [G adds/s of thread 0, of thread 1]}.
 // Built and run by probe/vcpu.py; not part of wetdem.
@@ -28,12 +28,9 @@ int main(int argc, char** argv) {
   const double before = chain_rate(n);
   double together[2] = {0.0, 0.0};
 #pragma omp parallel num_threads(2)
-  {
-    const int t = omp_get_thread_num();
-    if (t < 2) together[t] = chain_rate(n);
-  }
+  together[omp_get_thread_num()] = chain_rate(n);
   const double after = chain_rate(n);
-  std::printf("{\"alone\": [%.4f, %.4f], \"together\": [%.4f, %.4f]}\n", before, after,
-              together[0], together[1]);
+  std::printf("{\"alone\": [%.4f, %.4f], \"together\": [%.4f, %.4f]}\n", before, after, together[0],
+              together[1]);
   return 0;
 }
