@@ -256,9 +256,9 @@ def scaling_pairs(s, pairs, steps):
     return sorted(ratios), t
 
 
-def time_scene(name, steps, repeats, log=print, pairs=0, pair_steps=50):
+def time_scene(name, steps, repeats, log=print, pair_runs=0, pair_steps=50):
     """Throughput of scene ``name``: ``repeats`` runs of ``steps`` steps on 1 and on 2 threads;
-    then, if ``pairs``, the interleaved scaling measurement (scaling_pairs)."""
+    then, if ``pair_runs``, that many interleaved pairs of runs (scaling_pairs)."""
     s = prepare(name, log)
     n = s.n
     s._core.run(min(200, steps))  # warm-up (first rebuild, bridges formed)
@@ -284,13 +284,13 @@ def time_scene(name, steps, repeats, log=print, pairs=0, pair_steps=50):
                 raise RuntimeError(s._core.error)
     med = {th: statistics.median(v) for th, v in times.items()}
     interleaved = None
-    if pairs > 0:
-        ratios, pt = scaling_pairs(s, pairs, pair_steps)
+    if pair_runs > 0:
+        ratios, pt = scaling_pairs(s, pair_runs, pair_steps)
         q = [ratios[0]] * 3
         if len(ratios) > 1:
             q = statistics.quantiles(ratios, n=4, method="inclusive")
         interleaved = {
-            "pairs": pairs,
+            "pairs": pair_runs,
             "steps": pair_steps,
             "ratios": ratios,
             "median": statistics.median(ratios),
@@ -619,7 +619,7 @@ def main():
         names = a.scenes.split(",")
         for name in names:
             before = vcpu.probe(cache_dir())
-            r = time_scene(name, a.steps, a.repeats, pairs=a.pairs, pair_steps=a.pair_steps)
+            r = time_scene(name, a.steps, a.repeats, pair_runs=a.pairs, pair_steps=a.pair_steps)
             r["vcpu"] = [before, vcpu.probe(cache_dir())]
             print(f"{vcpu.describe(before)} (before {name})")
             if a.memory:

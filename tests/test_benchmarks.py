@@ -56,7 +56,7 @@ def test_unknown_scene_is_refused(name):
 def test_kernel_benchmark_reports_its_own_run(kind):
     # reference: the definitions of the printed figures (particle-steps per second = n steps /
     # median time, ns per particle-step its inverse, the split of the kernel's timers)
-    r = bk.time_scene(f"{kind}500", STEPS, 1, log=lambda *a: None, pairs=3, pair_steps=5)
+    r = bk.time_scene(f"{kind}500", STEPS, 1, log=lambda *a: None, pair_runs=3, pair_steps=5)
     assert r["n"] == 500 and r["steps"] == STEPS
     assert r["psps1"] == pytest.approx(500 * STEPS / r["t1"], rel=1e-12)
     assert r["psps1"] * r["ns_particle"] == pytest.approx(1e9, rel=1e-12)
