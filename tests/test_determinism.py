@@ -1,5 +1,6 @@
 """Bit-identical results: run to run, and across thread counts (fixed summation order)."""
 
+import contextlib
 import functools
 
 import numpy as np
@@ -104,3 +105,69 @@ def test_thread_control():
     assert wd.get_num_threads() == old
     with pytest.raises(ValueError, match="n must be"):
         wd.set_num_threads(0)
+
+
+@contextlib.contextmanager
+def stream_threshold(nbytes):
+    """Process-wide streaming threshold of the pair records (cpp/wetdem/cache.hpp), restored."""
+    old = wd._core.get_stream_threshold()
+    wd._core.set_stream_threshold(nbytes)
+    try:
+        yield
+    finally:
+        wd._core.set_stream_threshold(old)
+
+
+NEVER = 2**62  # more bytes than any step holds: plain stores
+
+
+@pytest.mark.parametrize(
+    "case",
+    [
+        dict(n=9000, steps=200, z_order=True),
+        dict(
+            n=9000,
+            steps=120,
+            z_order=True,
+            water=wd.Water("toroidal", suction=20 * 0.0728 / 1e-3, path="drying"),
+        ),
+        dict(n=9000, steps=150, z_order=True, water=wd.Water("willett", water_content=0.02)),
+    ],
+    ids=["9000-z", "9000-z-drying", "9000-z-volume"],
+)
+def test_streamed_records_same_bits(case):
+    # reference: the same run with plain stores on one thread. Streaming (above the last-level
+    # cache, a 100 000-sphere scene) changes where a record is written, never its value; a
+    # threshold of 0 streams at any size, so the default suite runs that path on both threads.
+    with stream_threshold(NEVER):
+        held, plain = sheared_run(1, **case)
+    assert held[2] >= PARALLEL_PAIRS
+    for threads in (1, 2):
+        with stream_threshold(0):
+            held_s, streamed = sheared_run(threads, **case)
+        assert held_s == held
+        for x, y in zip(plain, streamed):
+            np.testing.assert_array_equal(x, y)
+
+
+def test_stream_decision_and_step_bytes():
+    # reference: the sizes of the arrays a dry periodic step holds, counted by hand (per sphere
+    # 19 doubles of state and constants, 3 of the displacement reference and two CSR offsets;
+    # per pair 2 int32 keys, 3 shift bytes, 3 doubles of spring, a flag byte, the normal force,
+    # the 64-byte record and its b-side index)
+    assert wd._core.last_level_cache_bytes() >= 1 << 16  # a real cache, or the 32 MiB default
+    pos, r, edge = gas(2500)
+    s = wd.Scene(pos, r, wd.Material.linear(young=50e6), wd.PeriodicCell(edge))
+    for nbytes, streams in [(NEVER, False), (0, True)]:
+        with stream_threshold(nbytes):
+            s.run(2)
+            assert s._core.streamed_records is streams
+    n, npairs = s.n, len(s.interactions()["i"])
+    assert npairs > 0
+    expected = n * (19 + 3) * 8 + 2 * (n + 1) * 8 + npairs * (2 * 4 + 3 + 24 + 1 + 8 + 64 + 4)
+    assert s._core.step_bytes == expected
+    # the threshold is the step's bytes, not the particle count: one byte either side
+    for nbytes, streams in [(expected, False), (expected - 1, True)]:
+        with stream_threshold(nbytes):
+            s.run(1)
+            assert s._core.streamed_records is streams

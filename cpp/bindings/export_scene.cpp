@@ -326,6 +326,10 @@ void export_scene(py::module_& m) {
       .def_property_readonly(
           "wall_velocities",
           [](const Scene& s) { return py::make_tuple(s.walls.vlo, s.walls.vhi); })
+      .def_property_readonly("step_bytes", &Scene::step_bytes,
+                             "Bytes of the arrays a step reads or writes (cache.hpp)")
+      .def_property_readonly("streamed_records", &Scene::streamed_records,
+                             "Whether the last force evaluation streamed its pair records")
       .def_property_readonly("timers",
                              [](const Scene& s) {
                                return py::make_tuple(s.timers.neighbours, s.timers.forces,

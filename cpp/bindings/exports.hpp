@@ -4,6 +4,7 @@
 
 namespace wetdem::bindings {
 void export_threads(pybind11::module_& m);
+void export_cache(pybind11::module_& m);
 void export_scene(pybind11::module_& m);
 void export_capillary(pybind11::module_& m);
 void export_checkpoint(pybind11::module_& m);

@@ -13,6 +13,7 @@
 #include <emmintrin.h>
 #endif
 
+#include "cache.hpp"
 #include "contact/batch.hpp"
 #include "reduce.hpp"
 
@@ -45,12 +46,15 @@ WETDEM_INLINE inline double damping_term(double mag, double v) {
   return out;
 }
 
-// Above kFarParticles the pair records (64 B a pair, 29 MB at 100 000 spheres) are far larger
-// than the caches, and a plain store first reads the line it overwrites; a streaming store
-// skips that read: the record is written whole, 16 bytes at a time into one write-combining
-// buffer (dry100k 1.22x faster, minima of an interleaved A/B; the same bits). Below, the
-// records stay in the L3 cache for the particle pass, which streaming would send to memory
-// (dry10k 0.87x).
+// When the arrays of a step outgrow the last-level cache (Scene::step_bytes above
+// stream_threshold_bytes, cache.hpp), the pair records (64 B a pair) do not stay cached until
+// the particle pass reads them, and a plain store first reads the line it overwrites; a
+// streaming store skips that read: the record is written whole, 16 bytes at a time into one
+// write-combining buffer. The same bits. Measured (interleaved A/Bs, benchmarks/RESULTS.md):
+// dry100k x1.22 on a 32 MiB L3 (stop 19); wet10k, 10.7 MB of arrays, on an 8 MiB L3 x1.07 /
+// x1.09 on one thread and x1.13 / x1.23 on two (minima / medians, stop 28). Where the arrays
+// fit, the records stay in the cache for the particle pass, which streaming would send to
+// memory: dry10k, dry20k, dry40k (7-27 MB) x0.86-0.96 on the 32 MiB L3.
 WETDEM_INLINE inline void stream_record(PairOut& o, const double f[3], const double c[3],
                                         double arm0, double arm1) {
 #if defined(__SSE2__)
@@ -184,10 +188,12 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
     }
   }
   // Above this many spheres, positions, velocities and spins (72 B per sphere) are far larger
-  // than L2 and their b sides are fetched a chunk ahead (below); and the pair records (about
-  // 280 B per sphere), with the rest of the state, outgrow the L3 cache: they are streamed to
-  // memory (stream_record).
+  // than L2 and their b sides are fetched a chunk ahead (below).
   constexpr Index kFarParticles = 32768;
+  // The records go straight to memory when the step's arrays outgrow the last-level cache
+  // (stream_record; the same bits either way)
+  streamed_ = step_bytes() > stream_threshold_bytes();
+  const bool streamed = streamed_;
   const Acc tot = block_sum_ranges<18>(np, [&](Index b0, Index b1, Acc& block_acc) {
     Chunk c;
     contact::Batch B;
@@ -218,6 +224,7 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
     const double* const img = &image[0][0];
     const bool per = periodic, rot = rotations, dashpot = law.beta > 0;
     const bool far = p.n > kFarParticles;
+    const bool stream = streamed;
 
     // Stage 1: geometry and the cheap reject. Returns whether pair k goes on to the normals.
     auto survive = [&](Index k, Chunk& c, int s) WETDEM_INLINE {
@@ -351,7 +358,7 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
       fn[k] = 0.0;
       const Vec3 f = -fcap * n;
       PairOut& o = out[k];
-      if (far) {  // (streamed whole: the arms as 0, which multiply a zero couple)
+      if (stream) {  // (streamed whole: the arms as 0, which multiply a zero couple)
         constexpr double zero[3] = {0.0, 0.0, 0.0};
         for (int q = 0; q < 3; ++q) {
           shear[3 * k + q] = 0.0;
@@ -403,7 +410,7 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
       acc[9] += B.slip[j];      // work of sliding (+0 without slip: the same sum)
       flags[k] |= kInContact;
       fn[k] = B.fn[j];
-      if (far) {
+      if (stream) {
         double cp[3];
         for (int q = 0; q < 3; ++q) {
           shear[3 * k + q] = B.fs[q][j];
@@ -535,7 +542,7 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
       }
     }
 #if defined(__SSE2__)
-    if (far) _mm_sfence();  // the streamed records, visible to the particle pass's threads
+    if (stream) _mm_sfence();  // the streamed records, visible to the particle pass's threads
 #endif
     block_acc = acc;
   });
@@ -1421,6 +1428,24 @@ double Scene::unbalanced_force_ratio() const {
   const double nint = c[1] + nw;
   if (nint == 0 || p.n == 0) return std::numeric_limits<double>::quiet_NaN();
   return (r[0] / p.n) / ((c[0] + fw) / nint);
+}
+
+std::size_t Scene::step_bytes() const {
+  std::size_t b = 0;
+  auto add = [&b](const auto& v) { b += v.size() * sizeof(v[0]); };
+  // particles: state, forces, constants, and the reference of the displacement check
+  add(p.pos), add(p.vel), add(p.omega), add(p.force), add(p.torque);
+  add(p.radius), add(p.mass), add(p.inv_mass), add(p.inv_inertia), add(pos_at_build_);
+  // the pair table and its per-particle index
+  add(pairs.a), add(pairs.b), add(pairs.shift), add(pairs.shear), add(pairs.flags);
+  add(pairs.fn), add(pairs.out), add(pairs.cap_force), add(pairs.volume);
+  add(pairs.a_start), add(pairs.b_start), add(pairs.b_list);
+  // the bridge laws' per-pair memos (empty for the laws that do not use them)
+  add(rupture_), add(table_slots_), add(memos_), add(volume_memos_);
+  // sphere-wall contacts
+  add(wall_contacts.particle), add(wall_contacts.wall), add(wall_contacts.fn);
+  add(wall_contacts.start);
+  return b;
 }
 
 }  // namespace wetdem

@@ -3,6 +3,7 @@
 // run becomes unstable (non-finite state, runaway displacements).
 #pragma once
 #include <array>
+#include <cstddef>
 #include <limits>
 #include <string>
 #include <tuple>
@@ -142,10 +143,17 @@ class Scene {
   // others). Every reader of pairs.volume / pairs.filling calls it first (the bindings'
   // interactions and checkpoints); it costs nothing when nothing ran since the last call.
   void settle_bridge_shapes();
+  // Bytes of the arrays a step reads or writes: the particles', the pair table's (not the
+  // filling angles, read-time outputs) and the bridge laws' per-pair memos. Above
+  // stream_threshold_bytes() (cache.hpp) the interaction loop streams its pair records.
+  std::size_t step_bytes() const;
+  // Whether the last force evaluation streamed its pair records (a diagnostic for benchmarks)
+  bool streamed_records() const { return streamed_; }
 
  private:
   friend struct SceneCheckpoint;  // the bindings' exact save/load of every field
   bool forces_valid_ = false;
+  bool streamed_ = false;  // the last force evaluation streamed its pair records
   // pairs.filling (and, under suction control, pairs.volume) await settle_bridge_shapes, for
   // the flags that the last force evaluation set (at this suction)
   bool shapes_stale_ = false;
