@@ -338,6 +338,12 @@ def time_scene(name, steps, repeats, log=print, pair_runs=0, pair_steps=50):
         "speedup_min": min(times[1]) / min(times[2]),
         "ns_particle_min": min(times[1]) / steps / n * 1e9,
         "interleaved": interleaved,
+        # the arrays a step reads or writes, and whether the pair records went past the
+        # cache at the last step (above the last-level cache: cpp/wetdem/cache.hpp)
+        "step_bytes": int(s._core.step_bytes),
+        "streamed": bool(s._core.streamed_records),
+        "last_level_cache": int(wd._core.last_level_cache_bytes()),
+        "stream_threshold": int(wd._core.get_stream_threshold()),
     }
     return r
 
@@ -362,6 +368,10 @@ def report(r):
         f"/particle (Z), bridges {2 * r['bridges'] / r['n']:.2f}/particle; rebuilds "
         f"{r['rebuilds']} in {2 * r['repeats'] * r['steps']} steps\n"
         f"  split (1 thread): neighbours {nb:.1%}, forces {fo:.1%}, integration {it:.1%}\n"
+        f"  step arrays: {r['step_bytes'] / 2**20:.1f} MiB ({r['step_bytes'] / r['n']:.0f} B per "
+        f"particle); pair records {'streamed' if r['streamed'] else 'cached'} (threshold "
+        f"{r['stream_threshold'] / 2**20:.1f} MiB, last-level cache "
+        f"{r['last_level_cache'] / 2**20:.1f} MiB)\n"
         f"  steal (CPU time the hypervisor took, over the timed runs): "
         f"{r['steal_s'][1]:.2f} s (1 thread), {r['steal_s'][2]:.2f} s (2 threads), of "
         f"{sum(r['all_t1']):.1f} and {sum(r['all_t2']):.1f} s"

@@ -84,7 +84,12 @@ def test_kernel_benchmark_reports_its_own_run(kind):
     assert iv["ratios"][0] <= iv["quartiles"][0] <= iv["median"] <= iv["quartiles"][1]
     assert iv["quartiles"][1] <= iv["ratios"][-1]
     assert iv["fastest"] == pytest.approx(min(t1) / min(t2), rel=1e-12)
+    # the step's arrays: a 500-sphere scene stays far below any last-level cache (>= 64 KiB)
+    # at the default threshold, and the report says which way the records went
+    assert 500 * 200 < r["step_bytes"] < r["last_level_cache"]
+    assert r["stream_threshold"] == r["last_level_cache"] and not r["streamed"]
     text = bk.report(r)
+    assert "pair records cached" in text
     for line in ("1 thread:", "2 threads:", "fastest repeats:", "split (1 thread):", "steal"):
         assert line in text
     assert f"interleaved (3 pairs of 5 steps, alternating order): median {iv['median']:.2f}" in text
