@@ -20,6 +20,15 @@ Usage::
 
 The scenes are those of ``bench_kernel.py`` (``dry10k``, ``wet10k``, ``dry100k``, ...); the
 first build that runs a scene builds its packing cache if it is missing.
+
+``--stream`` times one build (the one given, else the wetdem this interpreter imports) against
+itself: its pair records cached, then streamed past the cache (non-temporal stores, see
+``cpp/wetdem/cache.hpp``), segment by segment in one process, the order alternating each round.
+Both give the same bits; the ratio says whether the step-bytes threshold that picks one of them
+(``wetdem._core.get_stream_threshold()``, the last-level cache by default) is on the right side
+of this scene on this machine::
+
+    python benchmarks/bench_ab.py --scene wet10k --stream --threads 2
 """
 
 from __future__ import annotations
@@ -64,10 +73,40 @@ print(json.dumps(out))
 """
 
 
-def run_once(build, scene, steps, segments, threads):
-    code = CHILD.format(here=str(HERE), scene=scene, steps=steps, segments=segments,
-                        threads=threads)  # fmt: skip
-    env = dict(os.environ, PYTHONPATH=str(build))
+# One build, its pair records cached and streamed in turn: `rounds` rounds of one segment of
+# `steps` steps in each mode; prints one JSON line with the times per step [us] and, per mode,
+# whether the step streamed (the kernel's own flag, read after each segment).
+CHILD_STREAM = """
+import json, sys, time
+sys.path.insert(0, {here!r})
+import bench_kernel as bk, wetdem as wd
+NEVER, ALWAYS = 2**62, 0
+default = wd._core.get_stream_threshold()
+s = bk.prepare({scene!r}, log=lambda *a: None)
+s._core.run(200)
+out = {{"file": wd.__file__, "step_bytes": s._core.step_bytes, "default": default,
+       "streamed_by_default": s._core.streamed_records, "cached": [], "streamed": [],
+       "flag": {{"cached": [], "streamed": []}}}}
+with wd.num_threads({threads}):
+    for r in range({rounds}):
+        for mode in (("cached", "streamed") if r % 2 == 0 else ("streamed", "cached")):
+            wd._core.set_stream_threshold(NEVER if mode == "cached" else ALWAYS)
+            s._core.run(2)  # (the decision is taken at the step; these settle the memos)
+            t = time.perf_counter()
+            s._core.run({steps})
+            out[mode].append((time.perf_counter() - t) / {steps} * 1e6)
+            out["flag"][mode].append(bool(s._core.streamed_records))
+wd._core.set_stream_threshold(default)
+if s._core.error:
+    raise RuntimeError(s._core.error)
+print(json.dumps(out))
+"""
+
+
+def _child(build, code):
+    env = dict(os.environ)
+    if build is not None:
+        env["PYTHONPATH"] = str(build)
     # (from a neutral directory, so that neither the source tree nor an editable install of
     # another build is imported)
     res = subprocess.run([sys.executable, "-c", code], cwd="/", env=env, capture_output=True,
@@ -75,26 +114,67 @@ def run_once(build, scene, steps, segments, threads):
     if res.returncode != 0:
         raise RuntimeError(f"build {build}: {res.stderr.strip().splitlines()[-1:]}")
     out = json.loads(res.stdout.strip().splitlines()[-1])
-    if not out["file"].startswith(str(Path(build).resolve())):
+    if build is not None and not out["file"].startswith(str(Path(build).resolve())):
         raise RuntimeError(f"build {build}: imported wetdem from {out['file']} instead")
+    return out
+
+
+def run_once(build, scene, steps, segments, threads):
+    code = CHILD.format(here=str(HERE), scene=scene, steps=steps, segments=segments,
+                        threads=threads)  # fmt: skip
+    return _child(build, code)
+
+
+def stream_ab(build, scene, steps, rounds, threads, cache):
+    """Print the --stream comparison; returns the child's JSON (times per step [us])."""
+    load = os.getloadavg()[0]
+    print(f"# {scene}, {threads} thread(s), {rounds} rounds x {steps} steps in each mode, "
+          f"pair records cached vs streamed in one process, load {load:.2f}")  # fmt: skip
+    print(f"  before: {vcpu.describe(vcpu.probe(cache))}", flush=True)
+    code = CHILD_STREAM.format(here=str(HERE), scene=scene, steps=steps, rounds=rounds,
+                               threads=threads)  # fmt: skip
+    out = _child(build, code)
+    print(f"  after: {vcpu.describe(vcpu.probe(cache))}")
+    for mode, want in (("cached", False), ("streamed", True)):
+        if any(f != want for f in out["flag"][mode]):
+            raise RuntimeError(f"the kernel did not keep the pair records {mode}")
+    c, st = out["cached"], out["streamed"]
+    print(f"  wetdem {out['file']}")
+    print(f"  step arrays {out['step_bytes'] / 2**20:.1f} MiB; threshold "
+          f"{out['default'] / 2**20:.1f} MiB, so by default the records are "
+          f"{'streamed' if out['streamed_by_default'] else 'cached'}")  # fmt: skip
+    print(f"  cached: {min(c):.0f} / {statistics.median(c):.0f} us per step (min / median); "
+          f"streamed: {min(st):.0f} / {statistics.median(st):.0f}")  # fmt: skip
+    wins = sum(a > b for a, b in zip(c, st))
+    print(f"  streaming's speed: x{min(c) / min(st):.3f} (min), "
+          f"x{statistics.median(c) / statistics.median(st):.3f} (median); faster in {wins} "
+          f"of {len(c)} rounds")  # fmt: skip
     return out
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("builds", nargs="+", help="directories that each hold a wetdem package")
+    ap.add_argument("builds", nargs="*", help="directories that each hold a wetdem package")
     ap.add_argument("--scene", default="dry10k")
     ap.add_argument("--steps", type=int, default=200, help="steps per timed segment")
     ap.add_argument("--segments", type=int, default=5, help="timed segments per run")
     ap.add_argument("--rounds", type=int, default=5, help="runs of each build, interleaved")
     ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument(
+        "--stream", action="store_true", help="one build: pair records cached vs streamed"
+    )
     a = ap.parse_args(argv)
+    cache = Path(os.environ.get("WETDEM_BENCH_CACHE", HERE / ".cache"))
+    if a.stream:
+        if len(a.builds) > 1:
+            ap.error("--stream compares one build with itself: give one build or none")
+        build = a.builds[0] if a.builds else None
+        return stream_ab(build, a.scene, a.steps, a.rounds, a.threads, cache)
     if len(a.builds) < 2:
         ap.error("give at least two builds to compare")
     times = {b: {"total": [], "forces": [], "integration": []} for b in a.builds}
     print(f"# {a.scene}, {a.threads} thread(s), {a.rounds} rounds x {a.segments} segments x "
           f"{a.steps} steps, load {os.getloadavg()[0]:.2f}")  # fmt: skip
-    cache = Path(os.environ.get("WETDEM_BENCH_CACHE", HERE / ".cache"))
     for r in range(a.rounds):
         # (the machine's state in this round: on a shared VM a ratio means what it measured)
         print(f"  round {r}: {vcpu.describe(vcpu.probe(cache))}", flush=True)

@@ -206,6 +206,35 @@ def test_ab_compares_a_build_with_itself():
     assert len(ratios) == 2 and all(0 < x < 10 for x in ratios)
 
 
+@pytest.mark.parametrize("threads", [1, 2])
+def test_ab_stream_times_one_build_both_ways(threads):
+    # reference: the kernel's own flag (Scene.streamed_records), read after every timed segment,
+    # and its byte count (tests/test_determinism.py checks that count exactly)
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        res = bench_ab.main(
+            ["--scene", "dry500", "--steps", "5", "--rounds", "3", "--stream"]
+            + ["--threads", str(threads)]
+        )
+    text = out.getvalue()
+    assert len(res["cached"]) == len(res["streamed"]) == 3
+    assert res["flag"] == {"cached": [False] * 3, "streamed": [True] * 3}
+    # 500 spheres' arrays are far below any last-level cache: cached by default
+    assert res["streamed_by_default"] is False
+    assert 100 * 500 < res["step_bytes"] < 2000 * 500
+    assert "so by default the records are cached" in text
+    ratios = [float(x) for x in re.findall(r"x(\d+\.\d+) \((?:min|median)\)", text)]
+    assert len(ratios) == 2 and all(0 < x < 10 for x in ratios)
+    assert re.search(r"faster in \d of 3 rounds", text)
+    # the threshold the child changed is its own: this process's is untouched
+    assert wd._core.get_stream_threshold() == wd._core.last_level_cache_bytes()
+
+
+def test_ab_stream_refuses_two_builds():
+    with pytest.raises(SystemExit):
+        bench_ab.main(["--scene", "dry500", "--stream", "/a", "/b"])
+
+
 def test_ab_refuses_a_single_build():
     with pytest.raises(SystemExit):
         bench_ab.main(["--scene", "dry500", "/nonexistent"])
