@@ -24,9 +24,9 @@ first build that runs a scene builds its packing cache if it is missing.
 ``--stream`` times one build (the one given, else the wetdem this interpreter imports) against
 itself: its pair records cached, then streamed past the cache (non-temporal stores, see
 ``cpp/wetdem/cache.hpp``), segment by segment in one process, the order alternating each round.
-Both give the same bits; the ratio says whether the step-bytes threshold that picks one of them
-(``wetdem._core.get_stream_threshold()``, the last-level cache by default) is on the right side
-of this scene on this machine::
+Both give the same bits; the ratio says whether the step-bytes threshold that picks one of
+them (``wetdem._core.get_stream_threshold()``, 3/4 of the last-level cache by default) is on
+the right side of this scene on this machine::
 
     python benchmarks/bench_ab.py --scene wet10k --stream --threads 2
 """

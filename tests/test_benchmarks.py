@@ -87,7 +87,7 @@ def test_kernel_benchmark_reports_its_own_run(kind):
     # the step's arrays: a 500-sphere scene stays far below any last-level cache (>= 64 KiB)
     # at the default threshold, and the report says which way the records went
     assert 500 * 200 < r["step_bytes"] < r["last_level_cache"]
-    assert r["stream_threshold"] == r["last_level_cache"] and not r["streamed"]
+    assert r["stream_threshold"] == r["last_level_cache"] // 4 * 3 and not r["streamed"]
     text = bk.report(r)
     assert "pair records cached" in text
     for line in ("1 thread:", "2 threads:", "fastest repeats:", "split (1 thread):", "steal"):
@@ -227,7 +227,7 @@ def test_ab_stream_times_one_build_both_ways(threads):
     assert len(ratios) == 2 and all(0 < x < 10 for x in ratios)
     assert re.search(r"faster in \d of 3 rounds", text)
     # the threshold the child changed is its own: this process's is untouched
-    assert wd._core.get_stream_threshold() == wd._core.last_level_cache_bytes()
+    assert wd._core.get_stream_threshold() == wd._core.default_stream_threshold()
 
 
 def test_ab_stream_refuses_two_builds():

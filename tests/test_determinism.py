@@ -2,6 +2,8 @@
 
 import contextlib
 import functools
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -155,7 +157,10 @@ def test_stream_decision_and_step_bytes():
     # 19 doubles of state and constants, 3 of the displacement reference and two CSR offsets;
     # per pair 2 int32 keys, 3 shift bytes, 3 doubles of spring, a flag byte, the normal force,
     # the 64-byte record and its b-side index)
-    assert wd._core.last_level_cache_bytes() >= 1 << 16  # a real cache, or the 32 MiB default
+    llc = wd._core.last_level_cache_bytes()
+    assert llc >= 1 << 16  # a real cache, or the 32 MiB default
+    # the default threshold: 3/4 of it (the crossover measured in benchmarks/RESULTS.md, stop 28)
+    assert wd._core.default_stream_threshold() == llc // 4 * 3
     pos, r, edge = gas(2500)
     s = wd.Scene(pos, r, wd.Material.linear(young=50e6), wd.PeriodicCell(edge))
     for nbytes, streams in [(NEVER, False), (0, True)]:
@@ -171,3 +176,8 @@ def test_stream_decision_and_step_bytes():
         with stream_threshold(nbytes):
             s.run(1)
             assert s._core.streamed_records is streams
+    # a fresh process starts at the default (this one's tests may have moved it and put it back)
+    code = "import wetdem as w; c = w._core; "
+    code += "print(c.get_stream_threshold() - c.default_stream_threshold())"
+    out = subprocess.run([sys.executable, "-c", code], cwd="/", capture_output=True, text=True)
+    assert out.stdout.strip() == "0", out.stderr

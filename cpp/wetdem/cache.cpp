@@ -51,7 +51,7 @@ std::size_t read_last_level_cache() {
 }
 
 std::atomic<std::size_t>& threshold() {
-  static std::atomic<std::size_t> t{last_level_cache_bytes()};
+  static std::atomic<std::size_t> t{default_stream_threshold_bytes()};
   return t;
 }
 
@@ -60,6 +60,10 @@ std::atomic<std::size_t>& threshold() {
 std::size_t last_level_cache_bytes() {
   static const std::size_t bytes = read_last_level_cache();
   return bytes;
+}
+
+std::size_t default_stream_threshold_bytes() {
+  return last_level_cache_bytes() / 4 * 3;
 }
 
 std::size_t stream_threshold_bytes() {
