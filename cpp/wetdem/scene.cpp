@@ -52,9 +52,10 @@ WETDEM_INLINE inline double damping_term(double mag, double v) {
 // streaming store skips that read: the record is written whole, 16 bytes at a time into one
 // write-combining buffer. The same bits. Measured (interleaved A/Bs, benchmarks/RESULTS.md):
 // dry100k x1.22 on a 32 MiB L3 (stop 19); wet10k, 10.7 MB of arrays, on an 8 MiB L3 x1.07 /
-// x1.09 on one thread and x1.13 / x1.23 on two (minima / medians, stop 28). Where the arrays
+// x1.09 on one thread and x1.13 / x1.23 on two (minima / medians, stop 28). On the 32 MiB
+// L3, tiled scenes from 0.8 of the cache x1.06-1.16 on one thread (stop 28). Where the arrays
 // fit, the records stay in the cache for the particle pass, which streaming would send to
-// memory: dry10k, dry20k, dry40k (7-27 MB) x0.86-0.96 on the 32 MiB L3.
+// memory: below 0.4 of that cache x0.80-0.94.
 WETDEM_INLINE inline void stream_record(PairOut& o, const double f[3], const double c[3],
                                         double arm0, double arm1) {
 #if defined(__SSE2__)
