@@ -7,7 +7,10 @@ and returns ``{"alone": [before, after], "together": [thread 0, thread 1]}`` in 
 dependent integer additions per second (about the clock in GHz on the x86 cores here), or None
 when it cannot be built or run. On the AMD EPYC VM of 2026-12-22 a quiet phase read 2.2-2.4
 on both vCPUs, alone and together; loaded ones 1.1 on both, or 1.1 on one and 2.3 on the
-other for minutes.
+other for minutes. Until stop 28 the two threads were timed together without warming up
+together, so the second vCPU woke from idle inside the timed run: on the Zen 3 VM of that stop
+such readings gave 1.5 on each where a warmed run read 2.3-3.2. The logs' "together" figures
+before then understate the two vCPUs' joint speed by up to 2x.
 """
 
 from __future__ import annotations
@@ -37,7 +40,7 @@ def _binary(cache):
 
 
 def probe(cache, adds=50_000_000):
-    """One reading (about 0.1 s at 2 G adds/s): a dict, or None if it cannot be had."""
+    """One reading (about 0.15 s at 2 G adds/s): a dict, or None if it cannot be had."""
     exe = _binary(cache)
     if exe is None:
         return None
