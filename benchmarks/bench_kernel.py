@@ -339,7 +339,7 @@ def time_scene(name, steps, repeats, log=print, pair_runs=0, pair_steps=50):
         "ns_particle_min": min(times[1]) / steps / n * 1e9,
         "interleaved": interleaved,
         # the arrays a step reads or writes, and whether the pair records went past the
-        # cache at the last step (above the last-level cache: cpp/wetdem/cache.hpp)
+        # cache at the last step (above 3/4 of the last-level cache: cpp/wetdem/cache.hpp)
         "step_bytes": int(s._core.step_bytes),
         "streamed": bool(s._core.streamed_records),
         "last_level_cache": int(wd._core.last_level_cache_bytes()),

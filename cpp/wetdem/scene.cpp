@@ -225,6 +225,7 @@ void Scene::pair_forces(const Law& law, const Cap& cap, double& friction, double
     const double* const img = &image[0][0];
     const bool per = periodic, rot = rotations, dashpot = law.beta > 0;
     const bool far = p.n > kFarParticles;
+    // (a local copy: the loop's byte stores to flags could alias a captured reference)
     const bool stream = streamed;
 
     // Stage 1: geometry and the cheap reject. Returns whether pair k goes on to the normals.
