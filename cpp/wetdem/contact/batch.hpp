@@ -114,18 +114,9 @@ WETDEM_INLINE inline void evaluate(const Law& law, Batch& B, double step) {
   }
 }
 
-// The batch loop compiled twice on x86-64 Linux with GCC, for AVX2 (4 lanes) and the baseline
-// (SSE2, 2 lanes), the one to run picked once at load time by the CPU (an ifunc). With
-// -ffp-contract=off (CMakeLists.txt) neither uses fused multiply-adds: both give the bits of
-// one contact at a time, on any x86-64 machine.
-#if defined(__x86_64__) && defined(__linux__) && defined(__GNUC__) && !defined(__clang__)
-#define WETDEM_BATCH_CLONES __attribute__((target_clones("avx2", "default"), noinline))
-#else
-#define WETDEM_BATCH_CLONES
-#endif
-
+// The batch loop compiled for AVX2 and the baseline (WETDEM_CLONES, inline.hpp).
 template <bool per, bool rot, class Law>
-WETDEM_BATCH_CLONES void evaluate_batch(const Law& law, Batch& B, double step) {
+WETDEM_CLONES void evaluate_batch(const Law& law, Batch& B, double step) {
   evaluate<per, rot>(law, B, step);
 }
 
