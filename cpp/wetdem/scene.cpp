@@ -15,6 +15,8 @@
 
 #include "cache.hpp"
 #include "contact/batch.hpp"
+#include "kick.hpp"
+#include "pair_sums.hpp"
 #include "reduce.hpp"
 
 namespace wetdem {
@@ -763,13 +765,38 @@ void Scene::particle_pass(bool finish, double kick, bool start) {
   double disp2 = 0.0;
   constexpr Index kPrefetch = 16;
   const Index nb_list = static_cast<Index>(pairs.b_list.size());
-  // (in chunks of 512 particles to whichever thread is free, as the pair loop's blocks
-  // (block_sum_ranges); each particle's outputs are its own, and a maximum is exact in any
-  // order: the same bits)
-#pragma omp parallel for schedule(dynamic, 512) reduction(max : bad, disp2) if (p.n > kReduceBlock)
-  for (Index i = 0; i < p.n; ++i) {
-    if (finish) {
-      Vec3 f = p.mass[i] * gravity, t = Vec3::Zero();
+  // The middle of a run (the end of one step and the start of the next, both half kicks half a
+  // step, no energy books): per block, the sums, then the damping and both half kicks lane by
+  // lane across the block's particles (kick.hpp), then the drifts. The same operations as the
+  // per-particle code, so the same bits.
+  const bool fused = finish && start && half_f == half && half_f != 0.0 && !track_f && !track_s;
+  constexpr Index kBlock = kick::kKickBlock;
+  pair_sums::Sources src{};
+  if (fused) {
+    src.mass = p.mass.data();
+    for (int q = 0; q < 3; ++q) src.gravity[q] = gravity[q];
+    src.a_start = pairs.a_start.data();
+    src.b_start = pairs.b_start.data();
+    src.b_list = pairs.b_list.data();
+    src.nb_list = nb_list;
+    src.out = pairs.out.data();
+    if (!periodic) {
+      src.wall_start = wall_contacts.start.data();
+      src.wall = wall_contacts.wall.data();
+      src.wall_fn = wall_contacts.fn.data();
+    }
+  }
+  const Index nblocks = (p.n + kBlock - 1) / kBlock;
+  // (blocks two at a time, 512 particles, to whichever thread is free, as the pair loop's
+  // blocks (block_sum_ranges); each particle's outputs are its own, and a maximum is exact in
+  // any order: the same bits)
+#pragma omp parallel for schedule(dynamic, 2) reduction(max : bad, disp2) if (p.n > kReduceBlock)
+  for (Index blk = 0; blk < nblocks; ++blk) {
+    const Index i0 = blk * kBlock, i1 = std::min(p.n, i0 + kBlock);
+    // The pair slots' forces and torques on particle i, in pair order, and its walls' forces.
+    auto sums = [&](Index i, Vec3& f, Vec3& t) WETDEM_INLINE {
+      f = p.mass[i] * gravity;
+      t = Vec3::Zero();
       for (Index e = pairs.a_start[i]; e < pairs.a_start[i + 1]; ++e) {
         const PairOut& o = pairs.out[e];
         f -= o.f();
@@ -788,45 +815,10 @@ void Scene::particle_pass(bool finish, double kick, bool start) {
         for (Index q = wall_contacts.start[i]; q < wall_contacts.start[i + 1]; ++q)
           f += wall_contacts.fn[q] * wall_normal(wall_contacts.wall[q]);
       }
-      const Vec3 vi = load3(p.vel.data(), i), wi = load3(p.omega.data(), i);
-      Vec3 fd = Vec3::Zero(), td = Vec3::Zero();  // damping force and torque
-      if (alpha > 0) {
-        // -alpha |f| sign(v), 0 where v = 0 (the same bits as the product with +-1), without
-        // a branch on the sign of a velocity component, which the core cannot predict
-        for (int c = 0; c < 3; ++c) {
-          fd[c] = damping_term(alpha * std::abs(f[c]), vi[c]);
-          td[c] = rot ? damping_term(alpha * std::abs(t[c]), wi[c]) : 0.0;
-        }
-        f += fd;
-        t += td;
-      }
-      store3(p.force.data(), i, f);
-      store3(p.torque.data(), i, t);
-      const Vec3 vn = vi + (half_f * p.inv_mass[i]) * f, wn = wi + (half_f * p.inv_inertia[i]) * t;
-      if (half_f != 0.0) {
-        store3(p.vel.data(), i, vn);
-        if (rot) store3(p.omega.data(), i, wn);
-      }
-      if (track_f) {
-        // The damping force acts in this half kick and the next: its work in each is
-        // (dt/2) F_d . (mean velocity over that kick); this one is booked now, the next one
-        // in the start of the next step, so the books close to round-off.
-        damp_work_[i] = half_f * (fd.dot(0.5 * (vi + vn)) + (rot ? td.dot(0.5 * (wi + wn)) : 0.0));
-        store3(damp_force_.data(), i, fd);
-        store3(damp_torque_.data(), i, td);
-      }
-    }
-    if (start) {
-      const Vec3 v0 = load3(p.vel.data(), i);
-      const Vec3 v = v0 + (half * p.inv_mass[i]) * load3(p.force.data(), i);
-      store3(p.vel.data(), i, v);
-      if (rot) {
-        const Vec3 w0 = load3(p.omega.data(), i);
-        const Vec3 w = w0 + (half * p.inv_inertia[i]) * load3(p.torque.data(), i);
-        store3(p.omega.data(), i, w);
-        if (track_s) kick_work_[2 * i] = half * load3(damp_torque_.data(), i).dot(0.5 * (w0 + w));
-      }
-      if (track_s) kick_work_[2 * i + 1] = half * load3(damp_force_.data(), i).dot(0.5 * (v0 + v));
+    };
+    // Drift of particle i at velocity v (after the first half kick), its checks, and its
+    // displacement since the last neighbour build.
+    auto drift = [&](Index i, const Vec3& v) WETDEM_INLINE {
       Vec3 x = load3(p.pos.data(), i);
       const Vec3 dx = dt * (affine ? Vec3(v + L * x) : v);
       x += dx;
@@ -840,6 +832,78 @@ void Scene::particle_pass(bool finish, double kick, bool start) {
         Vec3 ref = load3(pos_at_build_.data(), i);
         if (deformed) ref = F * ref;
         disp2 = std::max(disp2, (x - ref).squaredNorm());
+      }
+    };
+    if (fused) {
+      alignas(64) double cm[3 * kBlock], ci[3 * kBlock];
+      pair_sums::sum_block(src, i0, i1, p.force.data(), p.torque.data());
+      for (Index i = i0; i < i1; ++i) {
+        const double a = half_f * p.inv_mass[i], b = half_f * p.inv_inertia[i];
+        for (int q = 0; q < 3; ++q) {
+          cm[3 * (i - i0) + q] = a;
+          ci[3 * (i - i0) + q] = b;
+        }
+      }
+      const Index m = 3 * (i1 - i0);
+      double *fb = p.force.data() + 3 * i0, *tb = p.torque.data() + 3 * i0;
+      double *vb = p.vel.data() + 3 * i0, *wb = p.omega.data() + 3 * i0;
+      if (alpha > 0)
+        rot ? kick::damp_and_kick_block<true, true>(m, alpha, cm, ci, fb, tb, vb, wb)
+            : kick::damp_and_kick_block<true, false>(m, alpha, cm, ci, fb, tb, vb, wb);
+      else
+        rot ? kick::damp_and_kick_block<false, true>(m, alpha, cm, ci, fb, tb, vb, wb)
+            : kick::damp_and_kick_block<false, false>(m, alpha, cm, ci, fb, tb, vb, wb);
+      for (Index i = i0; i < i1; ++i) drift(i, load3(p.vel.data(), i));
+      continue;
+    }
+    for (Index i = i0; i < i1; ++i) {
+      if (finish) {
+        Vec3 f, t;
+        sums(i, f, t);
+        const Vec3 vi = load3(p.vel.data(), i), wi = load3(p.omega.data(), i);
+        Vec3 fd = Vec3::Zero(), td = Vec3::Zero();  // damping force and torque
+        if (alpha > 0) {
+          // -alpha |f| sign(v), 0 where v = 0 (the same bits as the product with +-1),
+          // without a branch on the sign of a velocity component, which the core cannot
+          // predict
+          for (int c = 0; c < 3; ++c) {
+            fd[c] = damping_term(alpha * std::abs(f[c]), vi[c]);
+            td[c] = rot ? damping_term(alpha * std::abs(t[c]), wi[c]) : 0.0;
+          }
+          f += fd;
+          t += td;
+        }
+        store3(p.force.data(), i, f);
+        store3(p.torque.data(), i, t);
+        const Vec3 vn = vi + (half_f * p.inv_mass[i]) * f;
+        const Vec3 wn = wi + (half_f * p.inv_inertia[i]) * t;
+        if (half_f != 0.0) {
+          store3(p.vel.data(), i, vn);
+          if (rot) store3(p.omega.data(), i, wn);
+        }
+        if (track_f) {
+          // The damping force acts in this half kick and the next: its work in each is
+          // (dt/2) F_d . (mean velocity over that kick); this one is booked now, the next one
+          // in the start of the next step, so the books close to round-off.
+          damp_work_[i] =
+              half_f * (fd.dot(0.5 * (vi + vn)) + (rot ? td.dot(0.5 * (wi + wn)) : 0.0));
+          store3(damp_force_.data(), i, fd);
+          store3(damp_torque_.data(), i, td);
+        }
+      }
+      if (start) {
+        const Vec3 v0 = load3(p.vel.data(), i);
+        const Vec3 v = v0 + (half * p.inv_mass[i]) * load3(p.force.data(), i);
+        store3(p.vel.data(), i, v);
+        if (rot) {
+          const Vec3 w0 = load3(p.omega.data(), i);
+          const Vec3 w = w0 + (half * p.inv_inertia[i]) * load3(p.torque.data(), i);
+          store3(p.omega.data(), i, w);
+          if (track_s) kick_work_[2 * i] = half * load3(damp_torque_.data(), i).dot(0.5 * (w0 + w));
+        }
+        if (track_s)
+          kick_work_[2 * i + 1] = half * load3(damp_force_.data(), i).dot(0.5 * (v0 + v));
+        drift(i, v);
       }
     }
   }
