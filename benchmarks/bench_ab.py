@@ -21,6 +21,12 @@ Usage::
 The scenes are those of ``bench_kernel.py`` (``dry10k``, ``wet10k``, ``dry100k``, ...); the
 first build that runs a scene builds its packing cache if it is missing.
 
+``--lanes`` times one build against itself in the same way: its particle pass on the lane
+path (pair sums three lanes at a time, damping and both half kicks lane by lane) and on the
+per-particle path that is its exact reference (``Scene._core.lane_kicks``; the same bits)::
+
+    python benchmarks/bench_ab.py --scene dry10k --lanes --threads 1
+
 ``--stream`` times one build (the one given, else the wetdem this interpreter imports) against
 itself: its pair records cached, then streamed past the cache (non-temporal stores, see
 ``cpp/wetdem/cache.hpp``), segment by segment in one process, the order alternating each round.
@@ -102,6 +108,35 @@ if s._core.error:
 print(json.dumps(out))
 """
 
+# One build, its particle pass on the lane path and on the per-particle path in turn
+# (Scene._core.lane_kicks; the same bits): `rounds` rounds of one segment in each mode; prints
+# the times per step [us], total and of the integration, and per mode the lane passes counted.
+CHILD_LANES = """
+import json, sys, time
+import numpy as np
+sys.path.insert(0, {here!r})
+import bench_kernel as bk, wetdem as wd
+s = bk.prepare({scene!r}, log=lambda *a: None)
+s._core.run(200)
+s._core.timing = True
+out = {{"file": wd.__file__, "lanes": [], "per_particle": [], "integration": {{"lanes": [],
+       "per_particle": []}}, "lane_steps": {{"lanes": [], "per_particle": []}}}}
+with wd.num_threads({threads}):
+    for r in range({rounds}):
+        for mode in (("lanes", "per_particle") if r % 2 == 0 else ("per_particle", "lanes")):
+            s._core.lane_kicks = mode == "lanes"
+            n0, t0 = s._core.lane_steps, np.array(s._core.timers)
+            t = time.perf_counter()
+            s._core.run({steps})
+            out[mode].append((time.perf_counter() - t) / {steps} * 1e6)
+            dt = (np.array(s._core.timers) - t0) / {steps} * 1e6
+            out["integration"][mode].append(float(dt[2]))
+            out["lane_steps"][mode].append(s._core.lane_steps - n0)
+if s._core.error:
+    raise RuntimeError(s._core.error)
+print(json.dumps(out))
+"""
+
 
 def _child(build, code):
     env = dict(os.environ)
@@ -152,6 +187,33 @@ def stream_ab(build, scene, steps, rounds, threads, cache):
     return out
 
 
+def lanes_ab(build, scene, steps, rounds, threads, cache):
+    """Print the --lanes comparison; returns the child's JSON (times per step [us])."""
+    print(f"# {scene}, {threads} thread(s), {rounds} rounds x {steps} steps in each mode, "
+          f"particle pass on lanes vs per particle in one process, "
+          f"load {os.getloadavg()[0]:.2f}")  # fmt: skip
+    print(f"  before: {vcpu.describe(vcpu.probe(cache))}", flush=True)
+    code = CHILD_LANES.format(here=str(HERE), scene=scene, steps=steps, rounds=rounds,
+                              threads=threads)  # fmt: skip
+    out = _child(build, code)
+    print(f"  after: {vcpu.describe(vcpu.probe(cache))}")
+    # (every step of a segment but its first and last is a middle one, on lanes when asked)
+    if out["lane_steps"]["lanes"] != [steps - 1] * rounds or any(out["lane_steps"]["per_particle"]):
+        raise RuntimeError(f"the kernel did not take the paths asked for: {out['lane_steps']}")
+    a, b = out["per_particle"], out["lanes"]
+    ia, ib = out["integration"]["per_particle"], out["integration"]["lanes"]
+    med = statistics.median
+    print(f"  wetdem {out['file']}")
+    print(f"  per particle: {min(a):.0f} / {med(a):.0f} us per step (min / median), "
+          f"integration {min(ia):.0f} / {med(ia):.0f}; lanes: {min(b):.0f} / {med(b):.0f}, "
+          f"integration {min(ib):.0f} / {med(ib):.0f}")  # fmt: skip
+    wins = sum(x > y for x, y in zip(a, b))
+    print(f"  the lanes' speed: x{min(a) / min(b):.3f} (min), x{med(a) / med(b):.3f} (median); "
+          f"integration x{min(ia) / min(ib):.3f} / x{med(ia) / med(ib):.3f}; faster in {wins} "
+          f"of {len(a)} rounds")  # fmt: skip
+    return out
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("builds", nargs="*", help="directories that each hold a wetdem package")
@@ -163,8 +225,16 @@ def main(argv=None):
     ap.add_argument(
         "--stream", action="store_true", help="one build: pair records cached vs streamed"
     )
+    ap.add_argument(
+        "--lanes", action="store_true", help="one build: particle pass on lanes vs per particle"
+    )
     a = ap.parse_args(argv)
     cache = Path(os.environ.get("WETDEM_BENCH_CACHE", HERE / ".cache"))
+    if a.lanes:
+        if len(a.builds) > 1 or a.stream:
+            ap.error("--lanes compares one build with itself: give one build or none")
+        build = a.builds[0] if a.builds else None
+        return lanes_ab(build, a.scene, a.steps, a.rounds, a.threads, cache)
     if a.stream:
         if len(a.builds) > 1:
             ap.error("--stream compares one build with itself: give one build or none")

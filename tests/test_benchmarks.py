@@ -230,6 +230,30 @@ def test_ab_stream_times_one_build_both_ways(threads):
     assert wd._core.get_stream_threshold() == wd._core.default_stream_threshold()
 
 
+@pytest.mark.parametrize("threads", [1, 2])
+def test_ab_lanes_times_one_build_both_ways(threads):
+    # reference: the kernel's own count of lane passes (Scene.lane_steps), read after every
+    # timed segment: every middle step on lanes when asked, none otherwise
+    # (tests/test_lane_kicks.py checks that both paths give the same bits)
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        res = bench_ab.main(
+            ["--scene", "dry500", "--steps", "5", "--rounds", "3", "--lanes"]
+            + ["--threads", str(threads)]
+        )
+    text = out.getvalue()
+    assert len(res["lanes"]) == len(res["per_particle"]) == 3
+    assert res["lane_steps"] == {"lanes": [4] * 3, "per_particle": [0] * 3}
+    ratios = [float(x) for x in re.findall(r"x(\d+\.\d+) \((?:min|median)\)", text)]
+    assert len(ratios) == 2 and all(0 < x < 10 for x in ratios)
+    assert re.search(r"faster in \d of 3 rounds", text)
+
+
+def test_ab_lanes_refuses_two_builds():
+    with pytest.raises(SystemExit):
+        bench_ab.main(["--scene", "dry500", "--lanes", "/a", "/b"])
+
+
 def test_ab_stream_refuses_two_builds():
     with pytest.raises(SystemExit):
         bench_ab.main(["--scene", "dry500", "--stream", "/a", "/b"])

@@ -299,6 +299,11 @@ void export_scene(py::module_& m) {
       .def_readwrite("check_stability", &Scene::check_stability)
       .def_readwrite("max_step_strain", &Scene::max_step_strain)
       .def_readwrite("timing", &Scene::timing)
+      .def_readwrite("lane_kicks", &Scene::lane_kicks,
+                     "The particle pass's lane path in the middle of a run (the same bits as "
+                     "the per-particle path, which False forces)")
+      .def_readonly("lane_steps", &Scene::lane_steps,
+                    "Particle passes that took the lane path (diagnostics)")
       .def_property(
           "skin", [](const Scene& s) { return s.nparams.skin; },
           [](Scene& s, double v) { s.nparams.skin = v; })

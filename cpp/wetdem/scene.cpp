@@ -769,8 +769,10 @@ void Scene::particle_pass(bool finish, double kick, bool start) {
   // step, no energy books): per block, the sums, then the damping and both half kicks lane by
   // lane across the block's particles (kick.hpp), then the drifts. The same operations as the
   // per-particle code, so the same bits.
-  const bool fused = finish && start && half_f == half && half_f != 0.0 && !track_f && !track_s;
+  const bool fused =
+      lane_kicks && finish && start && half_f == half && half_f != 0.0 && !track_f && !track_s;
   constexpr Index kBlock = kick::kKickBlock;
+  if (fused) ++lane_steps;
   pair_sums::Sources src{};
   if (fused) {
     src.mass = p.mass.data();

@@ -71,6 +71,11 @@ class Scene {
   Energy energy;  // dissipation and boundary-work accumulators (stored parts computed on demand)
   StepTimers timers;
   bool timing = false;
+  // The particle pass's block path (pair sums three lanes at a time, damping and both half
+  // kicks lane by lane: pair_sums.hpp, kick.hpp) in the middle of a run. Off, every step takes
+  // the per-particle path, the slower reference it gives the bits of (tests, bench_ab.py).
+  bool lane_kicks = true;
+  Index lane_steps = 0;  // particle passes that took it (diagnostics)
 
   // Failure report of the last run(): empty when fine.
   std::string error;
