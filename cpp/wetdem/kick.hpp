@@ -4,7 +4,7 @@
 // (Scene::particle_pass) runs it on blocks of kKickBlock particles whose force and torque sums
 // it has just stored, when both half kicks are half a step and no energy is tracked; each lane
 // performs exactly the operations, in the same order, of the per-particle code it replaces
-// (the same bits; tests/test_determinism.py). Done per particle, the six damping terms were
+// (the same bits; tests/test_lane_kicks.py). Done per particle, the six damping terms were
 // about a third of the pass's time without the pair sums (110 of 300 us per dry10k step on one
 // thread, benchmarks/RESULTS.md stop 29): a sign select and a copysign per component, through
 // the integer unit. Across particles they are a few vector bit operations.
