@@ -160,16 +160,23 @@ def run_once(build, scene, steps, segments, threads):
     return _child(build, code)
 
 
-def stream_ab(build, scene, steps, rounds, threads, cache):
-    """Print the --stream comparison; returns the child's JSON (times per step [us])."""
-    load = os.getloadavg()[0]
+def _in_process(child, what, build, scene, steps, rounds, threads, cache):
+    """Run one build's two modes in one process (`child`), with the vCPU probe before and
+    after; returns the child's JSON."""
     print(f"# {scene}, {threads} thread(s), {rounds} rounds x {steps} steps in each mode, "
-          f"pair records cached vs streamed in one process, load {load:.2f}")  # fmt: skip
+          f"{what} in one process, load {os.getloadavg()[0]:.2f}")  # fmt: skip
     print(f"  before: {vcpu.describe(vcpu.probe(cache))}", flush=True)
-    code = CHILD_STREAM.format(here=str(HERE), scene=scene, steps=steps, rounds=rounds,
-                               threads=threads)  # fmt: skip
+    code = child.format(here=str(HERE), scene=scene, steps=steps, rounds=rounds,
+                        threads=threads)  # fmt: skip
     out = _child(build, code)
     print(f"  after: {vcpu.describe(vcpu.probe(cache))}")
+    return out
+
+
+def stream_ab(build, scene, steps, rounds, threads, cache):
+    """Print the --stream comparison; returns the child's JSON (times per step [us])."""
+    out = _in_process(CHILD_STREAM, "pair records cached vs streamed", build, scene, steps,
+                      rounds, threads, cache)  # fmt: skip
     for mode, want in (("cached", False), ("streamed", True)):
         if any(f != want for f in out["flag"][mode]):
             raise RuntimeError(f"the kernel did not keep the pair records {mode}")
@@ -189,14 +196,8 @@ def stream_ab(build, scene, steps, rounds, threads, cache):
 
 def lanes_ab(build, scene, steps, rounds, threads, cache):
     """Print the --lanes comparison; returns the child's JSON (times per step [us])."""
-    print(f"# {scene}, {threads} thread(s), {rounds} rounds x {steps} steps in each mode, "
-          f"particle pass on lanes vs per particle in one process, "
-          f"load {os.getloadavg()[0]:.2f}")  # fmt: skip
-    print(f"  before: {vcpu.describe(vcpu.probe(cache))}", flush=True)
-    code = CHILD_LANES.format(here=str(HERE), scene=scene, steps=steps, rounds=rounds,
-                              threads=threads)  # fmt: skip
-    out = _child(build, code)
-    print(f"  after: {vcpu.describe(vcpu.probe(cache))}")
+    out = _in_process(CHILD_LANES, "particle pass on lanes vs per particle", build, scene,
+                      steps, rounds, threads, cache)  # fmt: skip
     # (every step of a segment but its first and last is a middle one, on lanes when asked)
     if out["lane_steps"]["lanes"] != [steps - 1] * rounds or any(out["lane_steps"]["per_particle"]):
         raise RuntimeError(f"the kernel did not take the paths asked for: {out['lane_steps']}")

@@ -206,17 +206,22 @@ def test_ab_compares_a_build_with_itself():
     assert len(ratios) == 2 and all(0 < x < 10 for x in ratios)
 
 
+def _one_build_both_ways(mode, threads):
+    """bench_ab.py's in-process comparison `mode` on dry500: (the child's JSON, the output)."""
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        res = bench_ab.main(
+            ["--scene", "dry500", "--steps", "5", "--rounds", "3", mode]
+            + ["--threads", str(threads)]
+        )
+    return res, out.getvalue()
+
+
 @pytest.mark.parametrize("threads", [1, 2])
 def test_ab_stream_times_one_build_both_ways(threads):
     # reference: the kernel's own flag (Scene.streamed_records), read after every timed segment,
     # and its byte count (tests/test_determinism.py checks that count exactly)
-    out = io.StringIO()
-    with contextlib.redirect_stdout(out):
-        res = bench_ab.main(
-            ["--scene", "dry500", "--steps", "5", "--rounds", "3", "--stream"]
-            + ["--threads", str(threads)]
-        )
-    text = out.getvalue()
+    res, text = _one_build_both_ways("--stream", threads)
     assert len(res["cached"]) == len(res["streamed"]) == 3
     assert res["flag"] == {"cached": [False] * 3, "streamed": [True] * 3}
     # 500 spheres' arrays are far below any last-level cache: cached by default
@@ -235,13 +240,7 @@ def test_ab_lanes_times_one_build_both_ways(threads):
     # reference: the kernel's own count of lane passes (Scene.lane_steps), read after every
     # timed segment: every middle step on lanes when asked, none otherwise
     # (tests/test_lane_kicks.py checks that both paths give the same bits)
-    out = io.StringIO()
-    with contextlib.redirect_stdout(out):
-        res = bench_ab.main(
-            ["--scene", "dry500", "--steps", "5", "--rounds", "3", "--lanes"]
-            + ["--threads", str(threads)]
-        )
-    text = out.getvalue()
+    res, text = _one_build_both_ways("--lanes", threads)
     assert len(res["lanes"]) == len(res["per_particle"]) == 3
     assert res["lane_steps"] == {"lanes": [4] * 3, "per_particle": [0] * 3}
     ratios = [float(x) for x in re.findall(r"x(\d+\.\d+) \((?:min|median)\)", text)]
