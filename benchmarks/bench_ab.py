@@ -173,6 +173,16 @@ def _in_process(child, what, build, scene, steps, rounds, threads, cache):
     return out
 
 
+def _speed(ref, new):
+    """The speed of `new` over `ref` (times per step, paired by round): min and median."""
+    return (f"x{min(ref) / min(new):.3f} (min), "
+            f"x{statistics.median(ref) / statistics.median(new):.3f} (median)")  # fmt: skip
+
+
+def _wins(ref, new):
+    return f"{sum(a > b for a, b in zip(ref, new))} of {len(ref)} rounds"
+
+
 def stream_ab(build, scene, steps, rounds, threads, cache):
     """Print the --stream comparison; returns the child's JSON (times per step [us])."""
     out = _in_process(CHILD_STREAM, "pair records cached vs streamed", build, scene, steps,
@@ -187,10 +197,7 @@ def stream_ab(build, scene, steps, rounds, threads, cache):
           f"{'streamed' if out['streamed_by_default'] else 'cached'}")  # fmt: skip
     print(f"  cached: {min(c):.0f} / {statistics.median(c):.0f} us per step (min / median); "
           f"streamed: {min(st):.0f} / {statistics.median(st):.0f}")  # fmt: skip
-    wins = sum(a > b for a, b in zip(c, st))
-    print(f"  streaming's speed: x{min(c) / min(st):.3f} (min), "
-          f"x{statistics.median(c) / statistics.median(st):.3f} (median); faster in {wins} "
-          f"of {len(c)} rounds")  # fmt: skip
+    print(f"  streaming's speed: {_speed(c, st)}; faster in {_wins(c, st)}")
     return out
 
 
@@ -208,10 +215,8 @@ def lanes_ab(build, scene, steps, rounds, threads, cache):
     print(f"  per particle: {min(a):.0f} / {med(a):.0f} us per step (min / median), "
           f"integration {min(ia):.0f} / {med(ia):.0f}; lanes: {min(b):.0f} / {med(b):.0f}, "
           f"integration {min(ib):.0f} / {med(ib):.0f}")  # fmt: skip
-    wins = sum(x > y for x, y in zip(a, b))
-    print(f"  the lanes' speed: x{min(a) / min(b):.3f} (min), x{med(a) / med(b):.3f} (median); "
-          f"integration x{min(ia) / min(ib):.3f} / x{med(ia) / med(ib):.3f}; faster in {wins} "
-          f"of {len(a)} rounds")  # fmt: skip
+    print(f"  the lanes' speed: {_speed(a, b)}; integration x{min(ia) / min(ib):.3f} / "
+          f"x{med(ia) / med(ib):.3f}; faster in {_wins(a, b)}")  # fmt: skip
     return out
 
 
