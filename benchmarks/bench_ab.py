@@ -27,6 +27,13 @@ per-particle path that is its exact reference (``Scene._core.lane_kicks``; the s
 
     python benchmarks/bench_ab.py --scene dry10k --lanes --threads 1
 
+``--rebuild`` times the builds' neighbour search instead of their steps: each timed segment is
+``--steps`` calls of ``Scene._core.rebuild()`` on the scene's packing (the pair table built from
+nothing, its history carried over), and each build's pair table (pairs and images) is hashed,
+so that the line says whether the builds found the same table::
+
+    python benchmarks/bench_ab.py --scene dry10k --rebuild --steps 20 /tmp/build_a /tmp/build_b
+
 ``--stream`` times one build (the one given, else the wetdem this interpreter imports) against
 itself: its pair records cached, then streamed past the cache (non-temporal stores, see
 ``cpp/wetdem/cache.hpp``), segment by segment in one process, the order alternating each round.
@@ -78,6 +85,31 @@ if s._core.error:
 print(json.dumps(out))
 """
 
+
+# One build's neighbour search: `segments` timed runs of `steps` rebuilds each; prints one JSON
+# line with the times per rebuild [us] and a hash of the pair table (pairs and images).
+CHILD_REBUILD = """
+import hashlib, json, sys, time
+import numpy as np
+sys.path.insert(0, {here!r})
+import bench_kernel as bk, wetdem as wd
+s = bk.prepare({scene!r}, log=lambda *a: None)
+out = {{"file": wd.__file__, "total": []}}
+with wd.num_threads({threads}):
+    s._core.rebuild()
+    for _ in range({segments}):
+        t = time.perf_counter()
+        for _ in range({steps}):
+            s._core.rebuild()
+        out["total"].append((time.perf_counter() - t) / {steps} * 1e6)
+inter = s._core.interactions()
+h = hashlib.sha256()
+for k in ("i", "j", "image"):
+    h.update(np.ascontiguousarray(inter[k]).tobytes())
+out["table"] = h.hexdigest()[:16]
+out["pairs"] = int(s._core.n_pairs)
+print(json.dumps(out))
+"""
 
 # One build, its pair records cached and streamed in turn: `rounds` rounds of one segment of
 # `steps` steps in each mode; prints one JSON line with the times per step [us] and, per mode,
@@ -154,9 +186,10 @@ def _child(build, code):
     return out
 
 
-def run_once(build, scene, steps, segments, threads):
-    code = CHILD.format(here=str(HERE), scene=scene, steps=steps, segments=segments,
-                        threads=threads)  # fmt: skip
+def run_once(build, scene, steps, segments, threads, rebuild=False):
+    code = (CHILD_REBUILD if rebuild else CHILD).format(
+        here=str(HERE), scene=scene, steps=steps, segments=segments, threads=threads
+    )
     return _child(build, code)
 
 
@@ -234,8 +267,14 @@ def main(argv=None):
     ap.add_argument(
         "--lanes", action="store_true", help="one build: particle pass on lanes vs per particle"
     )
+    ap.add_argument(
+        "--rebuild", action="store_true",
+        help="time the builds' neighbour search (--steps rebuilds a segment), not their steps",
+    )  # fmt: skip
     a = ap.parse_args(argv)
     cache = Path(os.environ.get("WETDEM_BENCH_CACHE", HERE / ".cache"))
+    if a.rebuild and (a.lanes or a.stream):
+        ap.error("--rebuild compares builds' neighbour search: not with --lanes or --stream")
     if a.lanes:
         if len(a.builds) > 1 or a.stream:
             ap.error("--lanes compares one build with itself: give one build or none")
@@ -248,20 +287,30 @@ def main(argv=None):
         return stream_ab(build, a.scene, a.steps, a.rounds, a.threads, cache)
     if len(a.builds) < 2:
         ap.error("give at least two builds to compare")
-    times = {b: {"total": [], "forces": [], "integration": []} for b in a.builds}
+    keys = ("total",) if a.rebuild else ("total", "forces", "integration")
+    unit = "rebuild" if a.rebuild else "step"
+    times = {b: {k: [] for k in keys} for b in a.builds}
+    tables = {}
     print(f"# {a.scene}, {a.threads} thread(s), {a.rounds} rounds x {a.segments} segments x "
-          f"{a.steps} steps, load {os.getloadavg()[0]:.2f}")  # fmt: skip
+          f"{a.steps} {unit}s, load {os.getloadavg()[0]:.2f}")  # fmt: skip
     for r in range(a.rounds):
         # (the machine's state in this round: on a shared VM a ratio means what it measured)
         print(f"  round {r}: {vcpu.describe(vcpu.probe(cache))}", flush=True)
         for b in a.builds:
-            out = run_once(b, a.scene, a.steps, a.segments, a.threads)
+            out = run_once(b, a.scene, a.steps, a.segments, a.threads, a.rebuild)
             for k in times[b]:
                 times[b][k] += out[k]
-            print(f"  round {r}: {b}: median {statistics.median(out['total']):.0f} us/step",
+            if a.rebuild:
+                tables[b] = (out["table"], out["pairs"])
+            print(f"  round {r}: {b}: median {statistics.median(out['total']):.0f} us/{unit}",
                   flush=True)  # fmt: skip
     ref = a.builds[0]
-    print("build: min / median us per step (total; forces; integration); ratio to the first")
+    if a.rebuild:
+        for b in a.builds:
+            print(f"  {b}: pair table {tables[b][0]} ({tables[b][1]} pairs)")
+        same = len({t for t, _ in tables.values()}) == 1
+        print("  pair tables: " + ("the same in every build" if same else "DIFFER"))
+    print(f"build: min / median us per {unit} ({'; '.join(keys)}); ratio to the first")
     for b in a.builds:
         t = times[b]
         cols = "; ".join(f"{min(t[k]):.0f} / {statistics.median(t[k]):.0f}" for k in t)

@@ -206,6 +206,33 @@ def test_ab_compares_a_build_with_itself():
     assert len(ratios) == 2 and all(0 < x < 10 for x in ratios)
 
 
+def test_ab_rebuild_times_the_neighbour_search():
+    # reference: the same build twice finds the same pair table (hashed by each child), and its
+    # speed against itself prints as exactly x1.000 for the first
+    pkg = Path(wd.__file__).parent
+    if not any(pkg.glob("_core*")):
+        pytest.skip("wetdem is not imported from a directory that holds its extension")
+    build = pkg.parent
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        bench_ab.main(
+            ["--scene", "dry500", "--rebuild", "--steps", "3", "--segments", "2"]
+            + ["--rounds", "2", str(build), str(build)]
+        )
+    text = out.getvalue()
+    assert "pair tables: the same in every build" in text
+    assert len(re.findall(r"us/rebuild", text)) == 4
+    lines = [ln for ln in text.splitlines() if "speed vs first" in ln]
+    assert len(lines) == 2 and "x1.000 (min), x1.000 (median)" in lines[0]
+    pairs = re.findall(r"pair table [0-9a-f]{16} \((\d+) pairs\)", text)
+    assert len(pairs) == 2 and int(pairs[0]) > 500  # dry500: a dense packing
+
+
+def test_ab_rebuild_refuses_in_process_modes():
+    with pytest.raises(SystemExit):
+        bench_ab.main(["--scene", "dry500", "--rebuild", "--lanes"])
+
+
 def _one_build_both_ways(mode, threads):
     """bench_ab.py's in-process comparison `mode` on dry500: (the child's JSON, the output)."""
     out = io.StringIO()

@@ -62,6 +62,14 @@ def test_periodic_pairs_match_brute_force(cell, ratio, extra):
     assert got <= may, f"pairs beyond the cut-off: {sorted(got - may)[:5]}"
     # each pair appears once
     assert len(got) == s._core.n_pairs
+    # each pair's image is the nearest one: its branch x_j + h image - x_i is as long as the
+    # brute force's minimum-image distance (pairs across a face, some in several axes, included)
+    inter = s.interactions()
+    i, j, image = inter["i"], inter["j"], inter["image"]
+    x = s.positions
+    branch = x[j] + image @ h.T - x[i]
+    np.testing.assert_allclose(np.linalg.norm(branch, axis=1), dist[i, j], rtol=1e-12)
+    assert np.count_nonzero(np.any(image != 0, axis=1)) > 0.03 * len(i)
 
 
 @pytest.mark.parametrize("ratio", [1.0, 19.0])

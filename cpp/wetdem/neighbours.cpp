@@ -18,12 +18,6 @@ struct Found {
   std::int8_t s[3];
 };
 
-// Particle i looks for j when j is not larger (ties: higher index), so each pair is found once.
-inline bool searches(const Particles& p, Index i, Index j) {
-  const double ri = p.radius[i], rj = p.radius[j];
-  return rj < ri || (rj == ri && j > i);
-}
-
 }  // namespace
 
 NeighbourStats build_pairs(Particles& p, bool periodic, const PeriodicCell& cell,
@@ -117,6 +111,29 @@ NeighbourStats build_pairs(Particles& p, bool periodic, const PeriodicCell& cell
     for (Index i = 0; i < n; ++i) bin_items[fill[bin_of[i]]++] = static_cast<std::int32_t>(i);
   }
 
+  // The bins' contents in bin order: each slot's coordinates (fractional when periodic, else
+  // the positions), radius and index, so that a row of bins along x is one contiguous run of
+  // slots and the search reads them in sequence, not through the particle index.
+  const size_t n1 = static_cast<size_t>(n);
+  std::vector<double> slot_c(3 * n1), slot_r(n1);
+  {
+    const double* const src = periodic ? s.data() : p.pos.data();
+    for (size_t q = 0; q < n1; ++q) {
+      const size_t j = static_cast<size_t>(bin_items[q]);
+      for (int k = 0; k < 3; ++k) slot_c[3 * q + k] = src[3 * j + k];
+      slot_r[q] = p.radius[j];
+    }
+  }
+  // A bin coordinate c in [-span, 2 span] (span = nb + 1, the clamps below) wrapped into
+  // [0, nb): a table per axis, instead of two integer divisions per bin visited.
+  std::vector<int> wrap[3];
+  for (int k = 0; k < 3; ++k) {
+    const int span = nb[k] + 1;
+    wrap[k].resize(static_cast<size_t>(3 * span + 1));
+    for (int c = -span; c <= 2 * span; ++c)
+      wrap[k][static_cast<size_t>(c + span)] = ((c % nb[k]) + nb[k]) % nb[k];
+  }
+
   // Search: each thread handles a contiguous range of particles; outputs are concatenated in
   // particle order, so the table does not depend on the thread count.
   int nthreads = 1;
@@ -137,68 +154,84 @@ NeighbourStats build_pairs(Particles& p, bool periodic, const PeriodicCell& cell
     auto& mine = found[static_cast<size_t>(tid)];
     auto& cnt = counts[static_cast<size_t>(tid)];
     cnt.assign(static_cast<size_t>(i1 - i0), 0);
-    std::vector<Found> local;
     Index nchk = 0;
+    const double* const sc = slot_c.data();
+    const double* const sr = slot_r.data();
+    const std::int32_t* const sid = bin_items.data();
+    const std::int32_t* const start = bin_start.data();
+    // The candidates of slots [q0, q1) for particle i: the same tests, in the same
+    // arithmetic, as a search over the particles themselves.
+    auto scan = [&](Index i, double ri, const Vec3& ci, Index q0, Index q1) WETDEM_INLINE {
+      for (Index q = q0; q < q1; ++q) {
+        const double rj = sr[q];
+        const std::int32_t j = sid[q];
+        // particle i looks for j when j is not larger (ties: higher index): each pair once
+        if (!(rj < ri || (rj == ri && j > i))) continue;
+        ++nchk;
+        const double cut = ri + rj + extra;
+        const Vec3 cj(sc[3 * q], sc[3 * q + 1], sc[3 * q + 2]);
+        Vec3 dx;
+        Found f{j, {0, 0, 0}};
+        if (periodic) {
+          Vec3 ds = cj - ci;
+          for (int k = 0; k < 3; ++k) {
+            // the nearest image: -round(ds) for ds in (-1, 1), a tie at +-0.5 to 0 (as
+            // nearbyint rounds, half to even), by comparisons instead of a libm call
+            const double sh = double(ds[k] < -0.5) - double(ds[k] > 0.5);
+            ds[k] += sh;
+            f.s[k] = static_cast<std::int8_t>(sh);
+          }
+          dx = h * ds;
+        } else {
+          dx = cj - ci;
+        }
+        if (dx.squaredNorm() < cut * cut) mine.push_back(f);
+      }
+    };
     for (Index i = i0; i < i1; ++i) {
-      local.clear();
+      const size_t first = mine.size();
       const double ri = p.radius[i];
       const double reach = 2.0 * ri + extra;
       int lo[3], hi[3];
-      bool all[3];
       for (int k = 0; k < 3; ++k) {
         const double sk = s[3 * i + k], d = reach / widths[k];
         // clamp in floating point first: a thin domain makes d huge
         const double span = static_cast<double>(nb[k]) + 1.0;
         lo[k] = static_cast<int>(std::max(-span, std::floor((sk - d) * nb[k])));
         hi[k] = static_cast<int>(std::min(2.0 * span, std::floor((sk + d) * nb[k])));
-        all[k] = false;
         if (periodic) {
-          if (hi[k] - lo[k] + 1 >= nb[k]) {
+          if (hi[k] - lo[k] + 1 >= nb[k]) {  // every bin of the axis, each once
             lo[k] = 0;
             hi[k] = nb[k] - 1;
-            all[k] = true;
           }
         } else {
           lo[k] = std::max(lo[k], 0);
           hi[k] = std::min(hi[k], nb[k] - 1);
         }
       }
-      const Vec3 xi = load3(p.pos.data(), i);
-      const Vec3 si(s[3 * i], s[3 * i + 1], s[3 * i + 2]);
+      const Vec3 ci =
+          periodic ? Vec3(s[3 * i], s[3 * i + 1], s[3 * i + 2]) : load3(p.pos.data(), i);
+      // Along x the bins lo..hi, wrapped, are one run of consecutive bins or two (split where
+      // they cross the cell's face); either way a run of consecutive slots in each row.
+      const int x0 = wrap[0][static_cast<size_t>(lo[0] + nb[0] + 1)];
+      const int x1 = wrap[0][static_cast<size_t>(hi[0] + nb[0] + 1)];
+      const bool split = x1 < x0;  // (never when the range is all bins, or walls clamp it)
       for (int cz = lo[2]; cz <= hi[2]; ++cz) {
-        const int bz = all[2] ? cz : ((cz % nb[2]) + nb[2]) % nb[2];
+        const Index bz = wrap[2][static_cast<size_t>(cz + nb[2] + 1)];
         for (int cy = lo[1]; cy <= hi[1]; ++cy) {
-          const int by = all[1] ? cy : ((cy % nb[1]) + nb[1]) % nb[1];
-          for (int cx = lo[0]; cx <= hi[0]; ++cx) {
-            const int bx = all[0] ? cx : ((cx % nb[0]) + nb[0]) % nb[0];
-            const Index bin = (static_cast<Index>(bz) * nb[1] + by) * nb[0] + bx;
-            for (Index q = bin_start[bin]; q < bin_start[bin + 1]; ++q) {
-              const Index j = bin_items[q];
-              if (!searches(p, i, j)) continue;
-              ++nchk;
-              const double cut = ri + p.radius[j] + extra;
-              Vec3 dx;
-              Found f{static_cast<std::int32_t>(j), {0, 0, 0}};
-              if (periodic) {
-                Vec3 ds = Vec3(s[3 * j], s[3 * j + 1], s[3 * j + 2]) - si;
-                for (int k = 0; k < 3; ++k) {
-                  const double sh = -std::nearbyint(ds[k]);
-                  ds[k] += sh;
-                  f.s[k] = static_cast<std::int8_t>(sh);
-                }
-                dx = h * ds;
-              } else {
-                dx = load3(p.pos.data(), j) - xi;
-              }
-              if (dx.squaredNorm() < cut * cut) local.push_back(f);
-            }
+          const Index by = wrap[1][static_cast<size_t>(cy + nb[1] + 1)];
+          const Index row = (bz * nb[1] + by) * nb[0];
+          if (split) {
+            scan(i, ri, ci, start[row + x0], start[row + nb[0]]);
+            scan(i, ri, ci, start[row], start[row + x1 + 1]);
+          } else {
+            scan(i, ri, ci, start[row + x0], start[row + x1 + 1]);
           }
         }
       }
-      std::sort(local.begin(), local.end(),
+      std::sort(mine.begin() + static_cast<std::ptrdiff_t>(first), mine.end(),
                 [](const Found& u, const Found& v) { return u.b < v.b; });
-      cnt[static_cast<size_t>(i - i0)] = static_cast<Index>(local.size());
-      mine.insert(mine.end(), local.begin(), local.end());
+      cnt[static_cast<size_t>(i - i0)] = static_cast<Index>(mine.size() - first);
     }
     checked[static_cast<size_t>(tid)] = nchk;
   }
