@@ -442,6 +442,10 @@ def solution(steps_measured=None, scene="wet10k", dt_factor=1.0, of_spectral=Non
     # per step grow as the spheres' Z-order decays under strain
     bounds = np.linspace(0, steps, 11).astype(int)
     seg, q_tenth, strain_tenth = [], [], []
+    # the kernel's own split (neighbour search, forces, integration) and its rebuilds: where
+    # the run's time went (the timers read a clock three times a step, a few ns)
+    s._core.timing = True
+    timers0, rebuilds0 = np.array(s._core.timers), int(s._core.rebuilds)
     with wd.num_threads(2):
         t = time.perf_counter()
         for k in range(10):
@@ -455,7 +459,12 @@ def solution(steps_measured=None, scene="wet10k", dt_factor=1.0, of_spectral=Non
                 limits.append(s.critical_timestep("spectral"))
                 t += time.perf_counter() - t1  # (not timed)
         el = time.perf_counter() - t
+    split = np.array(s._core.timers) - timers0
     return {
+        "rebuilds": int(s._core.rebuilds) - rebuilds0,
+        "split_seconds": {
+            k: float(x) for k, x in zip(("neighbours", "forces", "integration"), split)
+        },
         "steps_total": total,
         "steps_run": steps,
         "seconds": el,
@@ -615,6 +624,14 @@ def main():
                 + f"; last / first {tenth[-1] / tenth[0]:.2f}"
             )
             print("  q by tenth [Pa]: " + " ".join(f"{x:.0f}" for x in r["q_by_tenth"]))
+            sp = r["split_seconds"]
+            print(
+                f"  rebuilds {r['rebuilds']} (one every "
+                f"{r['steps_run'] / max(1, r['rebuilds']):.0f}"
+                f" steps); split: neighbours {sp['neighbours']:.1f} s, forces {sp['forces']:.1f} s,"
+                f" integration {sp['integration']:.1f} s, the rest (servo, checks, Python)"
+                f" {r['seconds'] - sum(sp.values()):.1f} s"
+            )
             if fs is not None:
                 print(
                     f"  {fs:g} of the start's exact limit; dt / exact limit by tenth: "
