@@ -76,9 +76,12 @@ NeighbourStats build_pairs(Particles& p, bool periodic, const PeriodicCell& cell
   }
 
   // Bin size: about the reach of a typical (median) particle, never below the mean spacing.
-  std::vector<double> rs(p.radius.begin(), p.radius.end());
-  std::nth_element(rs.begin(), rs.begin() + static_cast<long>(rs.size() / 2), rs.end());
-  const double rmed = rs.empty() ? 0.0 : rs[rs.size() / 2];
+  double rmed = 0.0;
+  {
+    std::vector<double> rs(p.radius.begin(), p.radius.end());
+    std::nth_element(rs.begin(), rs.begin() + static_cast<long>(rs.size() / 2), rs.end());
+    if (!rs.empty()) rmed = rs[rs.size() / 2];
+  }
   const double vol = widths.prod();
   double w_target = std::max(2.0 * rmed + extra, std::cbrt(vol / std::max<Index>(n, 1)));
   int nb[3];
@@ -94,7 +97,9 @@ NeighbourStats build_pairs(Particles& p, bool periodic, const PeriodicCell& cell
   const Index nbins = static_cast<Index>(nb[0]) * nb[1] * nb[2];
   stats.bins = nbins;
 
-  // Counting sort of particles into bins.
+  // Counting sort of particles into bins. (bin_of then becomes each particle's slot in bin
+  // order: the search reads its own coordinates there, so that a periodic cell's fractional
+  // coordinates need not be kept twice: the peak memory of a rebuild.)
   std::vector<std::int32_t> bin_of(static_cast<size_t>(n));
   std::vector<std::int32_t> bin_start(static_cast<size_t>(nbins + 1), 0);  // (n < 2^31)
   std::vector<std::int32_t> bin_items(static_cast<size_t>(n));
@@ -108,8 +113,13 @@ NeighbourStats build_pairs(Particles& p, bool periodic, const PeriodicCell& cell
   for (Index b = 0; b < nbins; ++b) bin_start[b + 1] += bin_start[b];
   {
     std::vector<std::int32_t> fill(bin_start.begin(), bin_start.end() - 1);
-    for (Index i = 0; i < n; ++i) bin_items[fill[bin_of[i]]++] = static_cast<std::int32_t>(i);
+    for (Index i = 0; i < n; ++i) {
+      const std::int32_t q = fill[bin_of[i]]++;
+      bin_items[q] = static_cast<std::int32_t>(i);
+      bin_of[i] = q;
+    }
   }
+  const std::vector<std::int32_t>& slot_of = bin_of;
 
   // The bins' contents in bin order: each slot's coordinates (fractional when periodic, else
   // the positions), radius and index, so that a row of bins along x is one contiguous run of
@@ -124,6 +134,7 @@ NeighbourStats build_pairs(Particles& p, bool periodic, const PeriodicCell& cell
       slot_r[q] = p.radius[j];
     }
   }
+  if (periodic) std::vector<double>().swap(s);  // (now in slot_c, in bin order)
   // A bin coordinate c in [-span, 2 span] (span = nb + 1, the clamps below) wrapped into
   // [0, nb): a table per axis, instead of two integer divisions per bin visited.
   std::vector<int> wrap[3];
@@ -193,8 +204,10 @@ NeighbourStats build_pairs(Particles& p, bool periodic, const PeriodicCell& cell
       const double ri = p.radius[i];
       const double reach = 2.0 * ri + extra;
       int lo[3], hi[3];
+      // (its fractional coordinates: in its slot when periodic)
+      const double* const si = periodic ? &sc[3 * static_cast<size_t>(slot_of[i])] : &s[3 * i];
       for (int k = 0; k < 3; ++k) {
-        const double sk = s[3 * i + k], d = reach / widths[k];
+        const double sk = si[k], d = reach / widths[k];
         // clamp in floating point first: a thin domain makes d huge
         const double span = static_cast<double>(nb[k]) + 1.0;
         lo[k] = static_cast<int>(std::max(-span, std::floor((sk - d) * nb[k])));
@@ -209,8 +222,7 @@ NeighbourStats build_pairs(Particles& p, bool periodic, const PeriodicCell& cell
           hi[k] = std::min(hi[k], nb[k] - 1);
         }
       }
-      const Vec3 ci =
-          periodic ? Vec3(s[3 * i], s[3 * i + 1], s[3 * i + 2]) : load3(p.pos.data(), i);
+      const Vec3 ci = periodic ? Vec3(si[0], si[1], si[2]) : load3(p.pos.data(), i);
       // Along x the bins lo..hi, wrapped, are one run of consecutive bins or two (split where
       // they cross the cell's face); either way a run of consecutive slots in each row.
       const int x0 = wrap[0][static_cast<size_t>(lo[0] + nb[0] + 1)];
