@@ -190,12 +190,18 @@ def test_fingerprint_is_the_same_at_one_and_two_threads():
     assert fp["dry500/1"] != fp["wet500/1"]
 
 
-def test_ab_compares_a_build_with_itself():
-    # reference: bench_ab prints the first build's ratio to itself as exactly x1.000
+def _this_build():
+    """The directory that holds the imported wetdem package and its extension, as bench_ab
+    takes a build (skips where the package is imported from elsewhere)."""
     pkg = Path(wd.__file__).parent  # (not resolved: a build may link the sources in)
     if not any(pkg.glob("_core*")):
         pytest.skip("wetdem is not imported from a directory that holds its extension")
-    build = pkg.parent
+    return pkg.parent
+
+
+def test_ab_compares_a_build_with_itself():
+    # reference: bench_ab prints the first build's ratio to itself as exactly x1.000
+    build = _this_build()
     out = io.StringIO()
     with contextlib.redirect_stdout(out):
         bench_ab.main(
@@ -215,10 +221,7 @@ def test_ab_compares_a_build_with_itself():
 def test_ab_rebuild_times_the_neighbour_search():
     # reference: the same build twice finds the same pair table (hashed by each child), and its
     # speed against itself prints as exactly x1.000 for the first
-    pkg = Path(wd.__file__).parent
-    if not any(pkg.glob("_core*")):
-        pytest.skip("wetdem is not imported from a directory that holds its extension")
-    build = pkg.parent
+    build = _this_build()
     out = io.StringIO()
     with contextlib.redirect_stdout(out):
         bench_ab.main(
