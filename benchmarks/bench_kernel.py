@@ -256,6 +256,18 @@ def scaling_pairs(s, pairs, steps):
     return sorted(ratios), t
 
 
+def search_line(search):
+    """The report's line on the neighbour search's cost per rebuild (1 thread), or nothing
+    where the timed runs did not rebuild."""
+    if not search or search["rebuilds"] == 0:
+        return ""
+    ms = 1e3 * search["seconds"] / search["rebuilds"]
+    return (
+        f"  neighbour search (1 thread): {search['rebuilds']} rebuilds, {ms:.2f} ms each (the "
+        "steps' displacement checks included)\n"
+    )
+
+
 def time_scene(name, steps, repeats, log=print, pair_runs=0, pair_steps=50):
     """Throughput of scene ``name``: ``repeats`` runs of ``steps`` steps on 1 and on 2 threads;
     then, if ``pair_runs``, that many interleaved pairs of runs (scaling_pairs)."""
@@ -268,10 +280,14 @@ def time_scene(name, steps, repeats, log=print, pair_runs=0, pair_steps=50):
     steal = {1: 0, 2: 0}  # over the timed runs [1/100 s]
     cpu = {1: [], 2: []}  # process CPU time: less sensitive than wall time to a loaded machine
     split = []
+    # the neighbour search's seconds and rebuilds in the 1-thread runs (its timer also holds
+    # each step's displacement check, a few microseconds)
+    search = {"seconds": 0.0, "rebuilds": 0}
     for _ in range(repeats):
         for th in (1, 2):
             with wd.num_threads(th):
                 t0 = np.array(s._core.timers)
+                rb0 = int(s._core.rebuilds)
                 st = steal_jiffies()
                 t, c = time.perf_counter(), time.process_time()
                 s._core.run(steps)
@@ -280,6 +296,8 @@ def time_scene(name, steps, repeats, log=print, pair_runs=0, pair_steps=50):
                 steal[th] += steal_jiffies() - st
                 if th == 1:
                     split.append(np.array(s._core.timers) - t0)
+                    search["seconds"] += float(split[-1][0])
+                    search["rebuilds"] += int(s._core.rebuilds) - rb0
             if s._core.error:
                 raise RuntimeError(s._core.error)
     med = {th: statistics.median(v) for th, v in times.items()}
@@ -327,6 +345,7 @@ def time_scene(name, steps, repeats, log=print, pair_runs=0, pair_steps=50):
         "ns_interaction": med[1] / steps / max(1, contacts + bridges) * 1e9,
         "ns_particle": med[1] / steps / n * 1e9,
         "split": sp.tolist(),
+        "search_1thread": search,
         "all_t1": times[1],
         "all_t2": times[2],
         "cpu1": statistics.median(cpu[1]),
@@ -368,7 +387,8 @@ def report(r):
         f"/particle (Z), bridges {2 * r['bridges'] / r['n']:.2f}/particle; rebuilds "
         f"{r['rebuilds']} in {2 * r['repeats'] * r['steps']} steps\n"
         f"  split (1 thread): neighbours {nb:.1%}, forces {fo:.1%}, integration {it:.1%}\n"
-        f"  step arrays: {r['step_bytes'] / 2**20:.1f} MiB ({r['step_bytes'] / r['n']:.0f} B per "
+        + search_line(r.get("search_1thread"))
+        + f"  step arrays: {r['step_bytes'] / 2**20:.1f} MiB ({r['step_bytes'] / r['n']:.0f} B per "
         f"particle); pair records {'streamed' if r['streamed'] else 'cached'} (threshold "
         f"{r['stream_threshold'] / 2**20:.1f} MiB, last-level cache "
         f"{r['last_level_cache'] / 2**20:.1f} MiB)\n"

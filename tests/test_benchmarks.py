@@ -73,6 +73,9 @@ def test_kernel_benchmark_reports_its_own_run(kind):
         assert r["bridges"] == 0
     # the timed runs' own rebuilds, not those of the compaction stored in the packing
     assert 0 <= r["rebuilds"] <= 2 * STEPS
+    # the search's share of them: the 1-thread runs' rebuilds and the seconds of its timer
+    search = r["search_1thread"]
+    assert 0 <= search["rebuilds"] <= r["rebuilds"] and search["seconds"] >= 0
     assert set(r["steal_s"]) == {1, 2} and all(v >= 0 for v in r["steal_s"].values())
     # the interleaved pairs: each ratio is a pair's 1-thread time over its 2-thread time
     iv = r["interleaved"]
@@ -94,6 +97,19 @@ def test_kernel_benchmark_reports_its_own_run(kind):
         assert line in text
     assert f"interleaved (3 pairs of 5 steps, alternating order): median {iv['median']:.2f}" in text
     assert f"{r['psps1'] / 1e6:.2f} M particle-steps/s" in text
+    # the cost per rebuild, printed only where the 1-thread runs rebuilt
+    line = bk.search_line(search)
+    assert (line in text) and (bool(line) == (search["rebuilds"] > 0))
+
+
+def test_kernel_report_prints_the_cost_per_rebuild():
+    # reference: seconds over rebuilds, in ms; no line without a rebuild
+    assert bk.search_line({"seconds": 0.03, "rebuilds": 4}) == (
+        "  neighbour search (1 thread): 4 rebuilds, 7.50 ms each (the steps' displacement "
+        "checks included)\n"
+    )
+    assert bk.search_line({"seconds": 0.0, "rebuilds": 0}) == ""
+    assert bk.search_line(None) == ""
 
 
 def test_time_to_solution_reports_ten_segments():
