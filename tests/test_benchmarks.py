@@ -128,7 +128,8 @@ def test_time_to_solution_reports_ten_segments():
     assert len(r["q_by_tenth"]) == 10 and r["q_by_tenth"][-1] == r["q"]
     assert r["axial_strain_by_tenth"][-1] == pytest.approx(r["axial_strain"], rel=1e-12)
     assert all(np.diff(r["axial_strain_by_tenth"]) > 0)
-    # the kernel's split: three parts of the timed run, each positive, together within it
+    # the kernel's split: three parts of the timed run (forces and integration positive, the
+    # search possibly without a rebuild), together within it
     sp = r["split_seconds"]
     assert sorted(sp) == ["forces", "integration", "neighbours"]
     assert sp["forces"] > 0 and sp["integration"] > 0 and sp["neighbours"] >= 0

@@ -144,6 +144,7 @@ NeighbourStats build_pairs(Particles& p, bool periodic, const PeriodicCell& cell
     for (int c = -span; c <= 2 * span; ++c)
       wrap[k][static_cast<size_t>(c + span)] = ((c % nb[k]) + nb[k]) % nb[k];
   }
+  auto wrapped = [&](int k, int c) { return wrap[k][static_cast<size_t>(c + nb[k] + 1)]; };
 
   // Search: each thread handles a contiguous range of particles; outputs are concatenated in
   // particle order, so the table does not depend on the thread count.
@@ -225,13 +226,13 @@ NeighbourStats build_pairs(Particles& p, bool periodic, const PeriodicCell& cell
       const Vec3 ci = periodic ? Vec3(si[0], si[1], si[2]) : load3(p.pos.data(), i);
       // Along x the bins lo..hi, wrapped, are one run of consecutive bins or two (split where
       // they cross the cell's face); either way a run of consecutive slots in each row.
-      const int x0 = wrap[0][static_cast<size_t>(lo[0] + nb[0] + 1)];
-      const int x1 = wrap[0][static_cast<size_t>(hi[0] + nb[0] + 1)];
+      const int x0 = wrapped(0, lo[0]);
+      const int x1 = wrapped(0, hi[0]);
       const bool split = x1 < x0;  // (never when the range is all bins, or walls clamp it)
       for (int cz = lo[2]; cz <= hi[2]; ++cz) {
-        const Index bz = wrap[2][static_cast<size_t>(cz + nb[2] + 1)];
+        const Index bz = wrapped(2, cz);
         for (int cy = lo[1]; cy <= hi[1]; ++cy) {
-          const Index by = wrap[1][static_cast<size_t>(cy + nb[1] + 1)];
+          const Index by = wrapped(1, cy);
           const Index row = (bz * nb[1] + by) * nb[0];
           if (split) {
             scan(i, ri, ci, start[row + x0], start[row + nb[0]]);
